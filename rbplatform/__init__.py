@@ -1,0 +1,10 @@
+"""rbplatform: reinforcement learning with restraining bolts on torchrl."""
+
+from importlib.metadata import PackageNotFoundError, version
+
+try:
+    __version__ = version("rbplatform")
+except PackageNotFoundError:  # running from a source tree that is not installed
+    __version__ = "0.0.0+unknown"
+
+__all__ = ["__version__"]

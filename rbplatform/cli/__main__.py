@@ -1,0 +1,5 @@
+import sys
+
+from rbplatform.cli import main
+
+sys.exit(main())

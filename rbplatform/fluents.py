@@ -1,0 +1,42 @@
+"""The fluent-extractor interface: what a ``rbplatform.fluents`` plugin provides.
+
+A fluent extractor turns the state of one environment into the truth values of a formula's atoms. The
+environment calls ``reset`` after each reset and ``step`` after each step; the extractor may remember what it
+needs of the previous state (event fluents such as ``picked_up_key`` compare the two). One instance serves one
+sub-environment; a batched environment holds one per sub-environment.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from rbplatform.vocabulary import Vocabulary
+
+
+@runtime_checkable
+class FluentExtractor(Protocol):
+    """Grounds exactly ``atoms``; constructing it with an atom it cannot ground raises ``UnknownAtomError``."""
+
+    atoms: tuple[str, ...]
+
+    def reset(self, env: Any) -> np.ndarray:
+        """Bool array ``[len(atoms)]`` for the state just after reset."""
+        ...
+
+    def step(self, env: Any, action: Any) -> np.ndarray:
+        """Bool array ``[len(atoms)]`` for the state just after ``action`` was taken."""
+        ...
+
+
+class FluentExtractorFactory(Protocol):
+    """The object a ``rbplatform.fluents`` entry point names: build an extractor for some atoms."""
+
+    def __call__(self, atoms: Sequence[str]) -> FluentExtractor: ...
+
+    def vocabulary(self) -> Vocabulary:
+        """The domain's propositions, for translators and for error messages."""
+        ...

@@ -1,0 +1,97 @@
+"""The translator interface: English sentence -> LTLf formula over a domain's propositions.
+
+A translator plugin (entry-point group ``rbplatform.translators``) is a callable that takes keyword options
+and returns an object with ``name`` and ``translate(text, vocabulary) -> Translation``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+
+from rbplatform.errors import RbpError
+
+if TYPE_CHECKING:
+    from rbplatform.logic import Formula
+    from rbplatform.vocabulary import Vocabulary
+
+
+class TranslationError(RbpError):
+    """A sentence the translator could not handle, pointing at the word or span that failed."""
+
+    def __init__(self, reason: str, text: str, span: tuple[int, int] | None = None):
+        self.reason = reason
+        self.text = text
+        self.span = span
+        super().__init__(self._render())
+
+    @property
+    def word(self) -> str | None:
+        return self.text[self.span[0] : self.span[1]] if self.span else None
+
+    def _render(self) -> str:
+        if self.span is None:
+            return f"{self.reason}\n  {self.text}"
+        start, end = self.span
+        caret = " " * start + "^" * max(1, end - start)
+        return f"{self.reason} (column {start + 1}, {self.word!r})\n  {self.text}\n  {caret}"
+
+
+@dataclass(frozen=True)
+class Reading:
+    """One meaning of a sentence: its formula, a score (higher is likelier) and how it was derived."""
+
+    formula: Formula
+    score: float = 1.0
+    derivation: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Translation:
+    """The result of translating one sentence; ``readings`` are best first, merged up to DFA equivalence."""
+
+    text: str
+    readings: tuple[Reading, ...]
+    translator: str
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not self.readings:
+            raise ValueError("a Translation needs at least one reading")
+
+    @property
+    def formula(self) -> Formula:
+        return self.readings[0].formula
+
+    @property
+    def atoms(self) -> list[str]:
+        return sorted(self.formula.atoms)
+
+    @property
+    def derivation(self) -> tuple[str, ...]:
+        return self.readings[0].derivation
+
+    @property
+    def ambiguous(self) -> bool:
+        return len(self.readings) > 1
+
+    def as_dict(self) -> dict[str, Any]:
+        """The JSON form of ``rbp translate --format json``."""
+        return {
+            "text": self.text,
+            "formula": str(self.formula),
+            "atoms": self.atoms,
+            "readings": [{"formula": str(r.formula), "score": r.score} for r in self.readings],
+            "translator": self.translator,
+            "derivation": list(self.derivation),
+            **self.extra,
+        }
+
+
+@runtime_checkable
+class Translator(Protocol):
+    """What a translator plugin's factory returns."""
+
+    name: str
+
+    def translate(self, text: str, vocabulary: Vocabulary) -> Translation: ...
