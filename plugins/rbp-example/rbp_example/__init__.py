@@ -1,0 +1,1 @@
+"""rbp-example: the smallest complete rbplatform plugin, meant to be copied."""

@@ -1,0 +1,58 @@
+"""The template plugin works end to end through the registry, like any third-party plugin."""
+
+from __future__ import annotations
+
+import functools
+
+import pytest
+import torch
+from torchrl.envs.utils import check_env_specs
+
+from rbplatform import plugins
+from rbplatform.translate import TranslationError
+from rbplatform.vocabulary import UnknownAtomError
+
+
+def test_env_specs_and_episode() -> None:
+    make = plugins.load("envs", "corridor")
+    fluents = plugins.load("fluents", "corridor")
+    env = make("corridor-4", num_envs=3, seed=0, fluents=functools.partial(fluents, ["at_red", "at_end"]))
+    check_env_specs(env)
+    td = env.reset()
+    assert td["fluents"].tolist() == [[True, False]] * 3  # cell 0 is red
+    td["action"] = torch.tensor([1, 1, 0])
+    out = env.step(td)["next"]
+    assert out["position"].tolist() == [1, 1, 0]
+    assert out["fluents"].tolist() == [[False, False], [False, False], [True, False]]
+    for _ in range(2):
+        td = out.clone()
+        td["action"] = torch.tensor([1, 1, 0])
+        out = env.step(td)["next"]
+    assert out["done"].squeeze(-1).tolist() == [True, True, False]
+    assert out["reward"].squeeze(-1).tolist() == [1.0, 1.0, 0.0]
+    assert out["fluents"][:, 1].tolist() == [True, True, False]
+
+
+def test_partial_reset_only_resets_masked_envs() -> None:
+    env = plugins.load("envs", "corridor")("corridor-4", num_envs=2)
+    td = env.reset()
+    td["action"] = torch.tensor([1, 1])
+    env.step(td)
+    out = env.reset(env.reset().update({"_reset": torch.tensor([[True], [False]])}))
+    assert out["position"].tolist() == [0, 0]
+
+
+def test_unknown_fluent_suggests_the_nearest() -> None:
+    with pytest.raises(UnknownAtomError, match="unknown fluent 'at_rd'.*did you mean at_red"):
+        plugins.load("fluents", "corridor")(["at_rd"])
+
+
+def test_sequence_translator() -> None:
+    translator = plugins.load("translators", "sequence")()
+    vocabulary = plugins.load("fluents", "corridor").vocabulary()
+    translation = translator.translate("visit the red cell, then the blue cell", vocabulary)
+    assert str(translation.formula) == str(translator.translate("reach red then blue", vocabulary).formula)
+    assert translation.atoms == ["at_blue", "at_red"]
+    with pytest.raises(TranslationError) as err:
+        translator.translate("visit the red cell, then the moon", vocabulary)
+    assert err.value.word == "the moon"
