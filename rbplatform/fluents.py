@@ -19,7 +19,7 @@ if TYPE_CHECKING:
 
 @runtime_checkable
 class FluentExtractor(Protocol):
-    """Grounds exactly ``atoms``; constructing it with an atom it cannot ground raises ``UnknownAtomError``."""
+    """Grounds exactly ``atoms``; an atom it cannot ground raises ``UnknownAtomError`` at construction."""
 
     atoms: tuple[str, ...]
 

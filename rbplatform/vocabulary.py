@@ -101,7 +101,7 @@ class ObjectDescription:
 class ObjectVocabulary(Vocabulary):
     """A parametric object domain: predicates over object descriptions.
 
-    ``templates`` maps a predicate to its atom pattern, e.g. ``{"at": "at_{0}", "next_to": "{0}_next_to_{1}"}``;
+    ``templates`` maps a predicate to its atom pattern (``{"at": "at_{0}", "next_to": "{0}_next_to_{1}"}``);
     ``phrases`` maps a predicate to the English verbs that denote it (for translators).
     """
 
@@ -147,7 +147,8 @@ class ObjectVocabulary(Vocabulary):
         if atom in self.propositions:
             return True
         for template in self.templates.values():
-            pattern = re.escape(template).replace(r"\{0\}", "(?P<a>[a-z_]+?)").replace(r"\{1\}", "(?P<b>[a-z_]+?)")
+            pattern = re.escape(template).replace(r"\{0\}", "(?P<a>[a-z_]+?)")
+            pattern = pattern.replace(r"\{1\}", "(?P<b>[a-z_]+?)")
             m = re.fullmatch(pattern, atom)
             if m and all(self.parse_description(v) for v in m.groupdict().values()):
                 return True

@@ -22,7 +22,8 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps([info.as_dict() for info in infos], indent=2))
         return 0
     rows = [("GROUP", "NAME", "DISTRIBUTION", "VERSION", "STATUS")]
-    rows += [(i.group.removeprefix(plugins.PREFIX), i.name, i.distribution, i.version, i.status) for i in infos]
+    for i in infos:
+        rows.append((i.group.removeprefix(plugins.PREFIX), i.name, i.distribution, i.version, i.status))
     widths = [max(len(r[c]) for r in rows) for c in range(4)]
     for row in rows:
         print("  ".join(cell.ljust(w) for cell, w in zip(row[:4], widths, strict=True)) + "  " + row[4])

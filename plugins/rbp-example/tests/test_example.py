@@ -43,7 +43,7 @@ def test_partial_reset_only_resets_masked_envs() -> None:
 
 
 def test_unknown_fluent_suggests_the_nearest() -> None:
-    with pytest.raises(UnknownAtomError, match="unknown fluent 'at_rd'.*did you mean at_red"):
+    with pytest.raises(UnknownAtomError, match=r"unknown fluent 'at_rd'.*did you mean at_red"):
         plugins.load("fluents", "corridor")(["at_rd"])
 
 
