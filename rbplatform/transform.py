@@ -1,0 +1,188 @@
+"""``BoltTransform``: restraining bolts as a torchrl transform.
+
+The environment writes the fluents after every step and reset (``fluents``, bool ``[..., k]``, in the
+bolts' atom order); the transform consumes them — the agent never sees fluents — steps every automaton of
+every sub-environment with one gather, and writes
+
+- ``automaton_state`` int64 ``[..., n_bolts]``: each bolt's mixed-radix state;
+- ``automaton_onehot`` float ``[..., Σ states]``: the bolts' one-hots concatenated (what agents read);
+- ``bolt_reward`` float ``[..., n_bolts]``: this transition's reward of each bolt (0 after reset), whose sum
+  is added to ``reward``;
+- ``bolt_satisfied`` / ``bolt_violated`` bool ``[..., n_bolts]``: all rules accepting / some rule dead.
+
+A bolt with ``terminate_on_violation`` sets ``terminated`` and ``done`` on the violating transition.
+
+>>> bolt = Bolt([("F(at_red) & F(at_blue)", 1.0)], fluents="corridor", mode="on_accept")  # doctest: +SKIP
+>>> env = make_env("corridor", "corridor-8", bolt, num_envs=16)                      # doctest: +SKIP
+>>> env.rollout(20)["next", "bolt_reward"].shape                                   # doctest: +SKIP
+torch.Size([16, 20, 1])
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+import torch
+from tensordict import TensorDictBase
+from torchrl.data import Binary, Bounded, Composite, Unbounded
+from torchrl.envs import EnvBase, Transform, TransformedEnv
+
+from rbplatform import plugins
+from rbplatform.bolts import Bolt, BoltError, MultiBolt, as_multibolt
+
+STATE_KEY = "automaton_state"
+ONEHOT_KEY = "automaton_onehot"
+REWARD_KEY = "bolt_reward"
+SATISFIED_KEY = "bolt_satisfied"
+VIOLATED_KEY = "bolt_violated"
+OUT_KEYS = (STATE_KEY, ONEHOT_KEY, REWARD_KEY, SATISFIED_KEY, VIOLATED_KEY)
+
+
+class BoltTransform(Transform):
+    """Steps restraining bolts on the ``fluents`` of an environment and adds their rewards.
+
+    Args:
+        bolts: a :class:`~rbplatform.bolts.Bolt`, several, or a :class:`~rbplatform.bolts.MultiBolt`.
+        fluents_key: where the environment writes the fluents (removed from the output and the spec).
+        keep_fluents: leave ``fluents`` in the output (for debugging; agents should not read it).
+    """
+
+    def __init__(
+        self,
+        bolts: Bolt | MultiBolt | Iterable[Bolt],
+        fluents_key: str = "fluents",
+        *,
+        keep_fluents: bool = False,
+    ):
+        super().__init__(in_keys=[fluents_key], out_keys=list(OUT_KEYS))
+        self.multibolt = as_multibolt(bolts)
+        self.tables = self.multibolt.tables()
+        self.fluents_key = fluents_key
+        self.keep_fluents = keep_fluents
+
+    @property
+    def num_bolts(self) -> int:
+        return len(self.multibolt)
+
+    # -- running ---------------------------------------------------------------------------------------------
+
+    def _write(
+        self,
+        td: TensorDictBase,
+        state: torch.Tensor,
+        reward: torch.Tensor,
+        satisfied: torch.Tensor,
+        violated: torch.Tensor,
+    ) -> None:
+        td.set(STATE_KEY, state)
+        td.set(ONEHOT_KEY, self.tables.onehot(state))
+        td.set(REWARD_KEY, reward)
+        td.set(SATISFIED_KEY, satisfied)
+        td.set(VIOLATED_KEY, violated)
+
+    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        fluents = next_tensordict.get(self.fluents_key) if self.keep_fluents else None
+        if fluents is None:
+            fluents = next_tensordict.pop(self.fluents_key, None)
+        if fluents is None:
+            raise BoltError(
+                f"BoltTransform: the environment wrote no {self.fluents_key!r}; build it with "
+                "fluents=bolt.fluent_factory() (or use rbplatform.transform.make_env)"
+            )
+        state = tensordict.get(STATE_KEY, None)
+        if state is None:  # a step from a tensordict that never saw reset: the automata are at q0
+            state = self.tables.initial.expand(*fluents.shape[:-1], self.num_bolts)
+        done = next_tensordict.get("done")
+        terminated = next_tensordict.get("terminated", done)
+        out = self.tables.step(state, fluents, done, terminated)
+        if self.tables.can_stop:
+            next_tensordict.set("done", done | out.stop)
+            next_tensordict.set("terminated", terminated | out.stop)
+        reward = next_tensordict.get("reward")
+        bolt_reward = out.reward.to(reward.dtype)
+        next_tensordict.set("reward", reward + bolt_reward.sum(-1, keepdim=True))
+        self._write(next_tensordict, out.state, bolt_reward, out.satisfied, out.violated)
+        return next_tensordict
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        # The automata start in q0, the state of the empty trace, whatever holds at reset; rows that are
+        # not being reset keep their values (torchrl merges reset output under the `_reset` mask).
+        if not self.keep_fluents:
+            tensordict_reset.pop(self.fluents_key, None)
+        shape = (*tensordict_reset.batch_size, self.num_bolts)
+        t = self.tables
+        self._write(
+            tensordict_reset,
+            t.initial.expand(shape).clone(),
+            torch.zeros(shape, device=t.initial.device),
+            t.initial_satisfied.expand(shape).clone(),
+            t.initial_violated.expand(shape).clone(),
+        )
+        return tensordict_reset
+
+    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
+        raise BoltError("BoltTransform steps automata inside an environment; use it in a TransformedEnv")
+
+    forward = _call
+
+    # -- specs -----------------------------------------------------------------------------------------------
+
+    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        spec = observation_spec.get(self.fluents_key, None)
+        k = len(self.multibolt.atoms)
+        if spec is None:
+            raise BoltError(
+                f"BoltTransform: the environment declares no {self.fluents_key!r} observation; build it with "
+                "fluents=bolt.fluent_factory() (or use rbplatform.transform.make_env)"
+            )
+        if spec.shape[-1] != k:
+            raise BoltError(
+                f"BoltTransform: the environment's {self.fluents_key!r} has {spec.shape[-1]} entries but the "
+                f"bolts read {k} atoms {self.multibolt.atoms}"
+            )
+        if not self.keep_fluents:
+            del observation_spec[self.fluents_key]
+        batch, device, n = observation_spec.shape, observation_spec.device, self.num_bolts
+        shape = (*batch, n)
+        high = torch.tensor([b.num_states - 1 for b in self.multibolt.bolts], dtype=torch.int64)
+        observation_spec[STATE_KEY] = Bounded(
+            low=torch.zeros(shape, dtype=torch.int64),
+            high=high.expand(shape).clone(),
+            shape=shape,
+            dtype=torch.int64,
+            device=device,
+        )
+        observation_spec[ONEHOT_KEY] = Bounded(
+            low=0.0, high=1.0, shape=(*batch, self.tables.onehot_size), dtype=torch.float32, device=device
+        )
+        reward_spec = self.parent.full_reward_spec["reward"] if self.parent is not None else None
+        dtype = reward_spec.dtype if reward_spec is not None else torch.float32
+        observation_spec[REWARD_KEY] = Unbounded(shape=shape, dtype=dtype, device=device)
+        observation_spec[SATISFIED_KEY] = Binary(n=n, shape=shape, dtype=torch.bool, device=device)
+        observation_spec[VIOLATED_KEY] = Binary(n=n, shape=shape, dtype=torch.bool, device=device)
+        return observation_spec
+
+    def __repr__(self) -> str:
+        return (
+            f"{type(self).__name__}(bolts={list(self.multibolt.names)}, atoms={list(self.multibolt.atoms)})"
+        )
+
+
+def make_env(
+    env_plugin: str,
+    env_id: str,
+    bolts: Bolt | MultiBolt | Iterable[Bolt],
+    *,
+    num_envs: int = 1,
+    seed: int | None = None,
+    device: str = "cpu",
+    **options: Any,
+) -> TransformedEnv:
+    """The ``rbplatform.envs`` plugin's environment with the bolts' fluent extractor and a BoltTransform."""
+    multibolt = as_multibolt(bolts)
+    make = plugins.load("envs", env_plugin)
+    base: EnvBase = make(
+        env_id, num_envs=num_envs, seed=seed, fluents=multibolt.fluent_factory(), device=device, **options
+    )
+    return TransformedEnv(base, BoltTransform(multibolt))
