@@ -1,0 +1,237 @@
+"""BabyAI fluent extractors: the truth of ``at_``/``carrying_``/``open_``/``next_to`` and event atoms.
+
+The semantics follow minigrid's Baby Language verifier (``minigrid/envs/babyai/core/verifier.py``) exactly;
+``docs/fluents.md`` states them in full. In short, for a description ``d``:
+
+- the objects matching ``d`` are fixed at reset, by type, colour and, for a location, by where they lie
+  relative to the agent's initial pose inside its initial room (BabyAI's ``ObjDesc``);
+- ``at_d``: the agent faces a cell where a matching object lay when positions were last refreshed — at reset
+  and after every ``drop`` action, as the verifier does (so just after picking an object up the agent is
+  still "at" it, until the next drop);
+- ``carrying_d``, ``open_d`` (a matching door is open, or a matching box was toggled open at this step) and
+  ``m_next_to_f`` (a matching ``m`` on the grid is orthogonally adjacent to a matching ``f``) are states;
+- ``picked_up_d`` (a ``pickup`` that took a matching object into empty hands), ``opened_d`` (a ``toggle``
+  after which the matching door in front is open, or that opened a matching box) and ``put_m_next_to_f``
+  (a ``drop`` that left the matching ``m`` carried before it next to a matching ``f``) are events, true only
+  after the action that makes them happen.
+
+>>> extractor = BabyAIFluents(["at_red_ball", "picked_up_red_ball"])   # doctest: +SKIP
+>>> extractor.reset(env); extractor.step(env, 3)                      # doctest: +SKIP
+array([False,  True])
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from rbp_babyai.vocabulary import VOCABULARY, parse_atom
+from rbplatform.vocabulary import ObjectDescription, ObjectVocabulary
+
+# minigrid.core.actions.Actions
+PICKUP, DROP, TOGGLE = 3, 4, 5
+# minigrid.core.constants.DIR_TO_VEC
+DIR_TO_VEC = ((1, 0), (0, 1), (-1, 0), (0, -1))
+# the types the Baby Language describes; "object" is any of them
+OBJ_TYPES = frozenset({"ball", "box", "key", "door"})
+
+AT, CARRYING, OPEN, NEXT_TO, PICKED_UP, OPENED, PUT_NEXT_TO = range(7)
+_KIND = {
+    "at": AT,
+    "carrying": CARRYING,
+    "open": OPEN,
+    "next_to": NEXT_TO,
+    "picked_up": PICKED_UP,
+    "opened": OPENED,
+    "put_next_to": PUT_NEXT_TO,
+}
+
+
+def matching_objects(env: Any, desc: ObjectDescription) -> list[tuple[Any, tuple[int, int]]]:
+    """The objects matching ``desc`` now, with their cells, as BabyAI's ``ObjDesc.find_matching_objs``.
+
+    Call it at reset: a location (``left``, ``right``, ``front``, ``behind``) is relative to the agent's
+    current pose and only covers objects in the agent's current room. An object the agent carries at reset
+    counts at the cell it was generated in (the verifier resolves descriptions before a PutNext…Carrying
+    level hands the object to the agent).
+    """
+    return _match_all(env.unwrapped, [desc])[0]
+
+
+def _candidates(u: Any) -> list[tuple[Any, int, int]]:
+    grid = u.grid
+    width = grid.width
+    items = [
+        (obj, idx % width, idx // width)
+        for idx, obj in enumerate(grid.grid)
+        if obj is not None and obj.type in OBJ_TYPES
+    ]
+    held = u.carrying
+    if held is not None and getattr(held, "init_pos", None) is not None:
+        items.append((held, int(held.init_pos[0]), int(held.init_pos[1])))
+    return items
+
+
+def _match_all(u: Any, descs: Sequence[ObjectDescription]) -> list[list[tuple[Any, tuple[int, int]]]]:
+    items = _candidates(u)
+    ax, ay = int(u.agent_pos[0]), int(u.agent_pos[1])
+    room = u.room_from_pos(ax, ay) if hasattr(u, "room_from_pos") else None
+    d1x, d1y = DIR_TO_VEC[u.agent_dir]
+    d2x, d2y = -d1y, d1x
+    out = []
+    for desc in descs:
+        found = []
+        for obj, i, j in items:
+            if desc.type != "object" and obj.type != desc.type:
+                continue
+            if desc.color is not None and obj.color != desc.color:
+                continue
+            if desc.loc is not None:
+                if room is not None and not room.pos_inside(i, j):
+                    continue
+                vx, vy = i - ax, j - ay
+                front, side = vx * d1x + vy * d1y, vx * d2x + vy * d2y
+                ok = {"left": side < 0, "right": side > 0, "front": front > 0, "behind": front < 0}
+                if not ok[desc.loc]:
+                    continue
+            found.append((obj, (i, j)))
+        out.append(found)
+    return out
+
+
+def _on_grid(u: Any, obj: Any) -> tuple[int, int] | None:
+    """The cell of ``obj`` if it lies on the grid (not carried, not vanished like an opened box)."""
+    pos = obj.cur_pos
+    if pos is None:
+        return None
+    x, y = int(pos[0]), int(pos[1])
+    grid = u.grid
+    if 0 <= x < grid.width and 0 <= y < grid.height and grid.grid[y * grid.width + x] is obj:
+        return (x, y)
+    return None
+
+
+def _adjacent(pos: tuple[int, int], cells: frozenset | set) -> bool:
+    x, y = pos
+    return (x + 1, y) in cells or (x - 1, y) in cells or (x, y + 1) in cells or (x, y - 1) in cells
+
+
+class BabyAIFluents:
+    """Fluent extractor for BabyAI and MiniGrid levels; the class is the ``rbplatform.fluents`` factory.
+
+    ``BabyAIFluents(atoms)`` grounds exactly ``atoms`` (an unknown atom raises ``UnknownAtomError`` naming
+    the nearest valid ones); one instance serves one sub-environment.
+    """
+
+    def __init__(self, atoms: Sequence[str]):
+        self.atoms: tuple[str, ...] = tuple(atoms)
+        parsed = [parse_atom(a) for a in self.atoms]
+        self._descs: list[ObjectDescription] = []
+        index: dict[ObjectDescription, int] = {}
+        program = []
+        for atom in parsed:
+            slots = []
+            for desc in atom.objects:
+                if desc not in index:
+                    index[desc] = len(self._descs)
+                    self._descs.append(desc)
+                slots.append(index[desc])
+            program.append((_KIND[atom.predicate], slots[0], slots[-1]))
+        self._program = tuple(program)
+        kinds = {k for k, _, _ in program}
+        self._needs_front = bool(kinds & {OPEN, OPENED})
+        self._needs_current = bool(kinds & {NEXT_TO})
+        self._u: Any = None
+
+    @classmethod
+    def vocabulary(cls) -> ObjectVocabulary:
+        """The BabyAI domain (colours, types, locations and atom templates)."""
+        return VOCABULARY
+
+    def __repr__(self) -> str:
+        return f"BabyAIFluents({list(self.atoms)!r})"
+
+    # -- episode state -------------------------------------------------------------------------------
+    def reset(self, env: Any) -> np.ndarray:
+        u = self._u = env.unwrapped
+        matches = _match_all(u, self._descs)
+        self._objs = [tuple(o for o, _ in m) for m in matches]
+        self._ids = [frozenset(id(o) for o, _ in m) for m in matches]
+        self._doors = [tuple(o for o, _ in m if o.type == "door") for m in matches]
+        self._poss = [frozenset(p for _, p in m) for m in matches]  # the verifier's obj_poss
+        self._prev_carrying = u.carrying
+        self._front = self._front_obj(u) if self._needs_front else None
+        return self._evaluate(u, -1, None, None, None)
+
+    def step(self, env: Any, action: Any) -> np.ndarray:
+        u = self._u
+        action = int(action)
+        carrying = u.carrying
+        prev = self._prev_carrying
+        picked = carrying if action == PICKUP and prev is None else None
+        dropped = None
+        if action == DROP:
+            self._refresh(u)
+            if prev is not None and carrying is None:
+                dropped = prev
+        opened_box = None
+        if self._needs_front:
+            front = self._front_obj(u)
+            before = self._front
+            if action == TOGGLE and before is not None and before.type == "box" and front is not before:
+                opened_box = before
+            self._front = front
+        self._prev_carrying = carrying
+        return self._evaluate(u, action, picked, dropped, opened_box)
+
+    # -- internals -----------------------------------------------------------------------------------
+    @staticmethod
+    def _front_obj(u: Any) -> Any:
+        dx, dy = DIR_TO_VEC[u.agent_dir]
+        x, y = int(u.agent_pos[0]) + dx, int(u.agent_pos[1]) + dy
+        grid = u.grid
+        if 0 <= x < grid.width and 0 <= y < grid.height:
+            return grid.grid[y * grid.width + x]
+        return None
+
+    def _refresh(self, u: Any) -> None:
+        """BabyAI's ``update_objs_poss``: after a drop, re-read where the matching objects are."""
+        self._poss = [frozenset(p for o in objs if (p := _on_grid(u, o)) is not None) for objs in self._objs]
+
+    def _current(self, u: Any, slot: int) -> list[tuple[int, int]]:
+        return [p for o in self._objs[slot] if (p := _on_grid(u, o)) is not None]
+
+    def _evaluate(self, u: Any, action: int, picked: Any, dropped: Any, opened_box: Any) -> np.ndarray:
+        out = np.zeros(len(self._program), dtype=bool)
+        carrying = u.carrying
+        ids = self._ids
+        front = None
+        for n, (kind, a, b) in enumerate(self._program):
+            if kind == AT:
+                if front is None:
+                    dx, dy = DIR_TO_VEC[u.agent_dir]
+                    front = (int(u.agent_pos[0]) + dx, int(u.agent_pos[1]) + dy)
+                out[n] = front in self._poss[a]
+            elif kind == CARRYING:
+                out[n] = carrying is not None and id(carrying) in ids[a]
+            elif kind == PICKED_UP:
+                out[n] = picked is not None and id(picked) in ids[a]
+            elif kind == OPEN:
+                out[n] = any(d.is_open for d in self._doors[a]) or (
+                    opened_box is not None and id(opened_box) in ids[a]
+                )
+            elif kind == OPENED:
+                if action == TOGGLE:
+                    fwd = self._front
+                    door_open = fwd is not None and fwd.type == "door" and fwd.is_open and id(fwd) in ids[a]
+                    out[n] = door_open or (opened_box is not None and id(opened_box) in ids[a])
+            elif kind == NEXT_TO:
+                fixed = set(self._current(u, b))
+                out[n] = bool(fixed) and any(_adjacent(p, fixed) for p in self._current(u, a))
+            elif kind == PUT_NEXT_TO and dropped is not None and id(dropped) in ids[a]:
+                pos = _on_grid(u, dropped)
+                # the verifier's positions of the fixed objects were refreshed by this very drop
+                out[n] = pos is not None and _adjacent(pos, self._poss[b])
+        return out
