@@ -161,11 +161,13 @@ class Family:
     linear: bool  # minimal DFA linear in n
 
 
+LINEAR_SIZES = (2, 4, 8, 12, 14, 16, 20, 32, 64)
+
 FAMILIES: tuple[Family, ...] = (
-    Family("nested eventualities", nested_eventualities, (2, 4, 8, 16, 32, 64), (1, 2, 3, 4, 5), True),
+    Family("nested eventualities", nested_eventualities, LINEAR_SIZES, (1, 2, 3, 4, 5), True),
     Family("eventuality conjunction", eventuality_conjunction, (2, 4, 6, 8, 10, 12), (1, 2, 3, 4, 5), False),
-    Family("until chain", until_chain, (2, 4, 8, 16, 32, 64), (1, 2, 3, 4, 5, 6), True),
-    Family("response conjunction", response_conjunction, (1, 2, 3, 4, 5, 6), (1, 2, 3), False),
+    Family("until chain", until_chain, LINEAR_SIZES, (1, 2, 3, 4, 5, 6), True),
+    Family("response conjunction", response_conjunction, (1, 2, 3, 4, 5, 6, 7, 8), (1, 2, 3), False),
     Family("bounded response", bounded_response, (2, 4, 6, 8, 10, 12), (1, 2, 3, 4, 5, 6), False),
     Family("dwyer conjunction", dwyer_conjunction, (2, 4, 6, 8, 10, 12), (1, 2, 3, 4, 5), False),
 )

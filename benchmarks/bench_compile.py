@@ -1,0 +1,387 @@
+"""LTLf -> minimal DFA: rbplatform's compiler against MONA and ltlf2dfa, side by side, per formula family.
+
+    .venv/bin/python benchmarks/bench_compile.py [--repeats 3] [--quick] [--docs]
+
+For each family and n it times, on the same machine and one after the other:
+
+* ``ours``: ``rbplatform.logic.compile_dfa(text)`` (parsing included), in a fresh worker process per
+  repeat so that no cache survives from one repeat to the next;
+* ``mona``: the ``mona -q -u -w`` process alone on ltlf2dfa's MONA program (start-up included,
+  writing the program is not);
+* ``ltlf2dfa``: ``ltlf2dfa``'s parse + ``to_dfa()`` end to end (MONA plus its output parsing and sympy
+  guard simplification), in a subprocess that imports a private copy of the package, because
+  ``to_dfa()`` writes into its own package folder. It gives up after its hard-coded 30 s.
+
+It prints a markdown table of medians and the ratios MONA/ours and ltlf2dfa/ours, writes every raw
+time to ``benchmarks/results/bench_compile.json``, and with ``--docs`` replaces the "Logic compiler"
+section of ``docs/benchmarks.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shutil
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from tests.logic import formula_gen as gen  # noqa: E402
+from tests.logic.reference import MONA, MonaTimeout, mona_program, run_mona  # noqa: E402
+
+RESULTS = ROOT / "benchmarks" / "results" / "bench_compile.json"
+DOCS = ROOT / "docs" / "benchmarks.md"
+SECTION = "## Logic compiler"
+RANDOM = "random formulas"
+QUICK_SIZES = {"random formulas": (4, 8)}
+
+
+# ---------------------------------------------------------------------------------------------------
+# Workers (run as `bench_compile.py --worker ours|ltlf2dfa`, formulas as JSON on standard input)
+
+
+class _Timeout(Exception):
+    pass
+
+
+def _alarm(_signum, _frame):
+    raise _Timeout
+
+
+def _worker_ours(cells: list[list[str]], timeout: float) -> list[dict]:
+    import torch
+
+    torch.set_num_threads(1)
+    from rbplatform.logic import compile_dfa
+
+    signal.signal(signal.SIGALRM, _alarm)
+    results = []
+    for texts in cells:
+        seconds, states = [], []
+        try:
+            for text in texts:
+                signal.setitimer(signal.ITIMER_REAL, timeout)
+                start = time.perf_counter()
+                dfa = compile_dfa(text)
+                seconds.append(time.perf_counter() - start)
+                signal.setitimer(signal.ITIMER_REAL, 0)
+                states.append(int(dfa.num_states))
+            results.append({"seconds": sum(seconds), "states": states})
+        except _Timeout:
+            results.append({"error": f"timeout ({timeout:g} s)"})
+        except Exception as exc:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            results.append({"error": f"{type(exc).__name__}: {exc}"[:200]})
+    return results
+
+
+def _worker_ltlf2dfa(texts: list[str], repeats: int) -> dict:
+    from ltlf2dfa.parser.ltlf import LTLfParser
+
+    parser = LTLfParser()
+    runs = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for text in texts:
+            dot = parser(text).to_dfa()
+            if not isinstance(dot, str) or "digraph" not in dot:
+                return {"error": "no DFA"}
+        runs.append(time.perf_counter() - start)
+        if runs[-1] > 2.0:
+            break
+    return {"runs": runs}
+
+
+def _worker_main(kind: str) -> None:
+    job = json.load(sys.stdin)
+    if kind == "ours":
+        out = _worker_ours(job["cells"], job["timeout"])
+    else:
+        try:
+            out = _worker_ltlf2dfa(job["texts"], job["repeats"])
+        except TypeError:  # to_dfa() gets False from its MONA call after its own 30 s timeout
+            out = {"error": "timeout (ltlf2dfa's 30 s)", "limit_s": 30.0}
+    json.dump(out, sys.stdout)
+
+
+# ---------------------------------------------------------------------------------------------------
+# The three contenders
+
+
+def time_ours(cells: list[list[str]], repeats: int, timeout: float) -> list[dict]:
+    """Per cell: the runs (one per fresh worker process), states, or the first error."""
+    runs: list[list[float]] = [[] for _ in cells]
+    states: list[list[int] | None] = [None] * len(cells)
+    errors: list[str | None] = [None] * len(cells)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    for _ in range(repeats):
+        job = json.dumps({"cells": cells, "timeout": timeout})
+        done = subprocess.run(
+            [sys.executable, __file__, "--worker", "ours"],
+            input=job,
+            capture_output=True,
+            text=True,
+            env=env,
+            check=False,
+        )
+        if done.returncode != 0:
+            raise SystemExit(f"the compiler's worker failed:\n{done.stderr[-3000:]}")
+        for i, result in enumerate(json.loads(done.stdout)):
+            if "error" in result:
+                errors[i] = errors[i] or result["error"]
+            else:
+                runs[i].append(result["seconds"])
+                states[i] = result["states"]
+    return [
+        {"runs": r, "states": s, "error": e if not r else None}
+        for r, s, e in zip(runs, states, errors, strict=True)
+    ]
+
+
+def time_mona(texts: list[str], repeats: int, timeout: float) -> dict:
+    programs = [mona_program(text) for text in texts]
+    runs = []
+    try:
+        for _ in range(repeats):
+            runs.append(sum(run_mona(program, timeout=timeout)[1] for program in programs))
+            if runs[-1] > 5.0:
+                break
+    except MonaTimeout:
+        return {"runs": runs, "error": f"timeout ({timeout:g} s)", "limit_s": timeout}
+    return {"runs": runs}
+
+
+def time_ltlf2dfa(texts: list[str], repeats: int, package_copy: Path, timeout: float) -> dict:
+    env = {**os.environ, "PYTHONPATH": str(package_copy)}
+    try:
+        done = subprocess.run(
+            [sys.executable, __file__, "--worker", "ltlf2dfa"],
+            input=json.dumps({"texts": texts, "repeats": repeats}),
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=timeout,
+            check=False,
+        )
+    except subprocess.TimeoutExpired:
+        return {"runs": [], "error": f"timeout ({timeout:g} s)", "limit_s": timeout}
+    if done.returncode != 0:
+        return {"runs": [], "error": (done.stderr.strip().splitlines() or ["failed"])[-1][:200]}
+    return {"runs": [], **json.loads(done.stdout)}
+
+
+def _copy_ltlf2dfa(into: Path) -> Path:
+    import ltlf2dfa
+
+    shutil.copytree(
+        Path(ltlf2dfa.__file__).parent, into / "ltlf2dfa", ignore=shutil.ignore_patterns("*.mona")
+    )
+    return into
+
+
+# ---------------------------------------------------------------------------------------------------
+# Cells, the run, the report
+
+
+def cells_to_run(quick: bool) -> list[dict]:
+    cells = []
+    for family in gen.FAMILIES:
+        for n in family.test_sizes[:3] if quick else family.sizes:
+            tree = family.build(n)
+            cells.append(
+                {"family": family.name, "n": n, "linear": family.linear, "trees": [tree], "formulas": 1}
+            )
+    for n in QUICK_SIZES[RANDOM] if quick else (4, 8, 16, 32, 64):
+        trees = gen.random_of_size(n)
+        cells.append({"family": RANDOM, "n": n, "linear": False, "trees": trees, "formulas": len(trees)})
+    return cells
+
+
+def median(runs: list[float]) -> float | None:
+    return statistics.median(runs) if runs else None
+
+
+def run(args) -> dict:
+    cells = cells_to_run(args.quick)
+    ours = time_ours([[gen.to_ours(t) for t in c["trees"]] for c in cells], args.repeats, args.timeout)
+    given_up: dict[tuple[str, str], bool] = {}
+    with tempfile.TemporaryDirectory(prefix="rbp-bench-ltlf2dfa-") as tmp:
+        package_copy = _copy_ltlf2dfa(Path(tmp))
+        for cell, mine in zip(cells, ours, strict=True):
+            texts = [gen.to_ltlf2dfa(t) for t in cell["trees"]]
+            cell["ours"] = mine
+            for tool in ("mona", "ltlf2dfa"):
+                if given_up.get((cell["family"], tool)):
+                    cell[tool] = {"runs": [], "error": "skipped (timed out at a smaller n)"}
+                    continue
+                if tool == "mona":
+                    cell[tool] = time_mona(texts, args.repeats, args.timeout)
+                else:
+                    cell[tool] = time_ltlf2dfa(texts, args.repeats, package_copy, args.timeout + 30)
+                if cell[tool].get("error", "").startswith("timeout"):
+                    given_up[(cell["family"], tool)] = True
+            print(_row(cell), file=sys.stderr, flush=True)
+    for cell in cells:
+        cell["formula"] = gen.to_ours(cell["trees"][0]) if cell["formulas"] == 1 else None
+        del cell["trees"]
+    return {"machine": machine_facts(), "repeats": args.repeats, "timeout_s": args.timeout, "cells": cells}
+
+
+def machine_facts() -> dict:
+    cpu = "unknown"
+    with open("/proc/cpuinfo", encoding="utf-8") as info:
+        for line in info:
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    mona_version = subprocess.run([MONA], capture_output=True, text=True, check=False).stdout.splitlines()
+    from importlib.metadata import version
+
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "load_average_at_start": os.getloadavg(),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "mona": mona_version[0] if mona_version else "?",
+        "ltlf2dfa": version("ltlf2dfa"),
+        "date": time.strftime("%Y-%m-%d %H:%M %Z"),
+    }
+
+
+def _ms(result: dict) -> str:
+    value = median(result.get("runs", []))
+    if value is None:
+        return result.get("error", "?").replace("|", "/")
+    return f"{value * 1000:.3g}" if value < 1 else f"{value * 1000:.0f}"
+
+
+def _ratio(cell: dict, tool: str) -> str:
+    theirs, mine = median(cell[tool].get("runs", [])), median(cell["ours"]["runs"])
+    if mine is None:
+        return "-"
+    if theirs is None:
+        limit = cell[tool].get("limit_s")
+        return f"> {limit / mine:.0f}x" if limit else "-"
+    return f"{theirs / mine:.1f}x" if theirs / mine < 10 else f"{theirs / mine:.0f}x"
+
+
+def _states(cell: dict) -> str:
+    states = cell["ours"].get("states")
+    if not states:
+        return "-"
+    return str(states[0]) if len(states) == 1 else "Σ " + str(sum(states))
+
+
+def _row(cell: dict) -> str:
+    return (
+        f"| {cell['family']} | {cell['n']} | {_states(cell)} | {_ms(cell['ours'])} | {_ms(cell['mona'])} | "
+        f"{_ms(cell['ltlf2dfa'])} | {_ratio(cell, 'mona')} | {_ratio(cell, 'ltlf2dfa')} |"
+    )
+
+
+HEADER = (
+    "| family | n | states (ours) | ours ms | MONA ms | ltlf2dfa ms | MONA/ours | ltlf2dfa/ours |\n"
+    "|---|---:|---:|---:|---:|---:|---:|---:|"
+)
+
+
+def table(results: dict) -> str:
+    return "\n".join([HEADER, *(_row(cell) for cell in results["cells"])])
+
+
+def summary(results: dict) -> list[str]:
+    """The issue's targets, measured: never slower than MONA; >= 100x and < 1 s at n=64 where linear."""
+    lines = []
+    for name in dict.fromkeys(cell["family"] for cell in results["cells"]):
+        ratios = []
+        slowest_64 = None
+        for cell in (c for c in results["cells"] if c["family"] == name):
+            mine, theirs = median(cell["ours"]["runs"]), median(cell["mona"].get("runs", []))
+            if mine is not None and theirs is not None:
+                ratios.append(theirs / mine)
+            if cell["n"] == 64 and mine is not None:
+                slowest_64 = mine
+        if ratios:
+            line = f"- {name}: MONA/ours from {min(ratios):.1f}x to {max(ratios):.0f}x where both finished"
+            if slowest_64 is not None:
+                line += f"; ours at n = 64: {slowest_64 * 1000:.0f} ms"
+            lines.append(line)
+    return lines
+
+
+def write_docs(results: dict, markdown: str, command: str) -> None:
+    m = results["machine"]
+    section = "\n".join(
+        [
+            SECTION,
+            "",
+            f"Command: `{command}` ({m['date']}).",
+            "",
+            f"Machine: {m['cpu']}, {m['cores']} cores, Python {m['python']}, {m['platform']}; "
+            f"{m['mona']} (Debian), ltlf2dfa {m['ltlf2dfa']}. Load average at the start: "
+            f"{', '.join(f'{x:.1f}' for x in m['load_average_at_start'])}.",
+            "",
+            "The two cores are shared with other developers' processes while this ran (builds, tests, "
+            "training), so absolute times are noisy; the three contenders ran one after the other on the "
+            "same formulas in the same run, and the ratios are the numbers to read. Times are medians of "
+            f"up to {results['repeats']} repeats (one run when a run took over 5 s). `ours` is "
+            "`rbplatform.logic.compile_dfa(text)` (parse + compile + minimize) in a fresh process per "
+            "repeat; `MONA` is the `mona -q -u -w` process alone on ltlf2dfa's MONA program (process "
+            "start-up included, about 2 ms); `ltlf2dfa` is its parse + `to_dfa()` end to end. A timeout "
+            f"is {results['timeout_s']:g} s for MONA and ltlf2dfa's own 30 s for `to_dfa()`; larger n of "
+            "that family are then skipped. Random formulas: five seeded formulas of n operators over "
+            "five atoms per row, times summed, states summed. Raw numbers: "
+            "`benchmarks/results/bench_compile.json`.",
+            "",
+            markdown,
+            "",
+            *summary(results),
+            "",
+        ]
+    )
+    text = DOCS.read_text(encoding="utf-8") if DOCS.exists() else "# Benchmarks\n"
+    if SECTION in text:
+        start = text.index(SECTION)
+        rest = text.find("\n## ", start + len(SECTION))
+        text = text[:start] + section + (text[rest + 1 :] if rest != -1 else "")
+    else:
+        text = text.rstrip("\n") + "\n\n" + section
+    DOCS.write_text(text.rstrip("\n") + "\n", encoding="utf-8")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--timeout", type=float, default=60.0, help="seconds per run for ours and MONA")
+    parser.add_argument("--quick", action="store_true", help="small n only (a smoke test)")
+    parser.add_argument("--docs", action="store_true", help="rewrite the section of docs/benchmarks.md")
+    parser.add_argument("--worker", choices=("ours", "ltlf2dfa"), help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.worker:
+        _worker_main(args.worker)
+        return
+    if MONA is None:
+        raise SystemExit("this benchmark needs Debian's `mona` (apt-get install mona)")
+    results = run(args)
+    markdown = table(results)
+    RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    RESULTS.write_text(json.dumps(results, indent=1) + "\n", encoding="utf-8")
+    print(markdown)
+    print("\n".join(summary(results)))
+    if args.docs:
+        command = ".venv/bin/python benchmarks/bench_compile.py" + (" --quick" if args.quick else "")
+        write_docs(results, markdown, command + " --docs")
+
+
+if __name__ == "__main__":
+    main()
