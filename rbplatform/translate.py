@@ -34,7 +34,8 @@ class TranslationError(RbpError):
             return f"{self.reason}\n  {self.text}"
         start, end = self.span
         caret = " " * start + "^" * max(1, end - start)
-        return f"{self.reason} (column {start + 1}, {self.word!r})\n  {self.text}\n  {caret}"
+        where = f"{self.word!r}" if self.word else "at the end"
+        return f"{self.reason} (column {start + 1}, {where})\n  {self.text}\n  {caret}"
 
 
 @dataclass(frozen=True)
