@@ -1,0 +1,16 @@
+# PPO (torchrl ClipPPOLoss + GAE)
+total_frames: 200000
+frames_per_batch: 2048     # = env.num_envs x steps per env
+minibatch_size: 256
+epochs: 4
+lr: 0.001
+adam_eps: 1.0e-08
+gamma: 0.99
+gae_lambda: 0.95
+clip_epsilon: 0.2
+entropy_coeff: 0.01
+critic_coeff: 0.5
+loss_critic_type: l2
+normalize_advantage: true
+max_grad_norm: 0.5
+collector_workers: 1       # >1: MultiSyncCollector with that many env processes

@@ -1,0 +1,41 @@
+# rbp-train: PPO with restraining bolts. Override anything on the command line, e.g.
+#   rbp-train experiment=open_box seed=1 algo.total_frames=200000
+#   rbp-train experiment=open_box seed=1,2,3 bolt.reward_mode=terminal,shaping -m
+defaults:
+  - _self_
+  - env: babyai
+  - translator: cfg
+  - fluents: babyai
+  - bolt: none
+  - agent: babyai
+  - algo: ppo
+  - logger: mlflow
+  - experiment: null
+  - override hydra/job_logging: none
+  - override hydra/hydra_logging: none
+
+seed: 0
+device: cpu
+threads: 1          # torch threads per process; 2 threads on 2 cores made PPO far slower
+progress: true      # the tqdm bar (frames, fps, success, bolt satisfaction)
+resume: null        # a checkpoint file or a run's output folder: continue it, in the same MLflow run
+
+checkpoint:
+  every: 5          # updates between checkpoints (MLflow receives metrics at each checkpoint)
+
+eval:
+  episodes: 100     # evaluation of the final policy (0 to skip)
+  greedy: true      # argmax actions; false samples from the policy
+  gif_episodes: 3   # episodes recorded in the evaluation GIF (0 for none)
+
+hydra:
+  job:
+    chdir: false
+  run:
+    dir: outputs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  sweep:
+    dir: multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.num}
+  callbacks:
+    mlflow_sweep:
+      _target_: rbplatform.train.tracking.SweepParentCallback

@@ -1,0 +1,2 @@
+# the corridor fluents of rbp-example (at_<colour>, at_end)
+plugin: corridor

@@ -1,0 +1,3 @@
+# the nlp translator plugin; options are passed to its factory
+plugin: nlp
+options: {}

@@ -1,0 +1,15 @@
+"""Actor-critic agents, registered in the ``rbplatform.agents`` entry-point group.
+
+An agent factory is called as ``factory(observation_spec, action_spec, **options) -> ActorCritic``; the
+returned pair of torchrl modules reads observation keys from a tensordict and writes ``logits``, ``action``,
+``sample_log_prob`` (policy) and ``state_value`` (critic). Agents read the bolts' automaton state from
+``automaton_onehot`` when the environment has one (see :class:`rbplatform.transform.BoltTransform`).
+
+>>> from rbplatform import plugins
+>>> make_agent = plugins.load("agents", "babyai")          # doctest: +SKIP
+>>> agent = make_agent(env.observation_spec, env.action_spec)  # doctest: +SKIP
+"""
+
+from rbplatform.agents.base import AUTOMATON_KEY, ActorCritic, build_actor_critic
+
+__all__ = ["AUTOMATON_KEY", "ActorCritic", "build_actor_critic"]

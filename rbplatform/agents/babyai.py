@@ -1,0 +1,166 @@
+"""The BabyAI actor-critic: a convolutional view encoder conditioned on the instruction by FiLM.
+
+Follows the architecture of Chevalier-Boisvert et al., *BabyAI* (ICLR 2019) and its 1.1 revision
+(Hui et al., 2020): each cell of the 7×7×3 egocentric view is embedded as a bag of its (object, colour,
+state) words, a GRU reads the instruction tokens, and FiLM layers (Perez et al., 2018) let the instruction
+scale and shift the convolutional features (here at the 3×3 resolution of the view pooled once, which keeps
+a CPU fast), and a linear projection gives the embedding. As in the restraining-bolt
+experiments on BabyAI, the bolts' automaton state (one-hot per bolt) is joined to that embedding before the
+actor and critic heads, so the agent can act on where it stands in each bolt's automaton.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+from torchrl.data import Composite, TensorSpec
+
+from rbplatform.agents.base import (
+    AUTOMATON_KEY,
+    ActorCritic,
+    AgentError,
+    automaton_size,
+    build_actor_critic,
+    init_linear,
+    num_actions,
+)
+
+# minigrid's image channels: object type (0-10), colour (0-5), state (0-2); one table for all three
+_CELL_VALUES = 16
+
+
+class CellBagOfWords(nn.Module):
+    """Embeds each cell as the sum of the embeddings of its three attributes: ``[B,7,7,3] -> [B,C,7,7]``."""
+
+    def __init__(self, channels: int):
+        super().__init__()
+        self.embedding = nn.Embedding(3 * _CELL_VALUES, channels)
+        self.register_buffer("offsets", torch.arange(3) * _CELL_VALUES, persistent=False)
+
+    def forward(self, image: torch.Tensor) -> torch.Tensor:
+        ids = image.long().clamp_(0, _CELL_VALUES - 1) + self.offsets
+        return self.embedding(ids).sum(-2).permute(0, 3, 1, 2)
+
+
+class FiLM(nn.Module):
+    """``relu(conv(x) * gamma(text) + beta(text)) + x`` — a residual FiLM block."""
+
+    def __init__(self, channels: int, text_dim: int):
+        super().__init__()
+        self.conv = nn.Conv2d(channels, channels, 3, padding=1)
+        self.film = nn.Linear(text_dim, 2 * channels)
+
+    def forward(self, x: torch.Tensor, text: torch.Tensor) -> torch.Tensor:
+        gamma, beta = self.film(text).unsqueeze(-1).unsqueeze(-1).chunk(2, dim=1)
+        return torch.relu(self.conv(x) * gamma + beta) + x
+
+
+class InstructionGRU(nn.Module):
+    """A GRU over instruction token ids (0 = padding); the state after the last real token."""
+
+    def __init__(self, vocab_size: int, word_dim: int, hidden: int):
+        super().__init__()
+        self.embedding = nn.Embedding(vocab_size, word_dim, padding_idx=0)
+        self.gru = nn.GRU(word_dim, hidden, batch_first=True)
+        self.vocab_size = vocab_size
+
+    def forward(self, tokens: torch.Tensor) -> torch.Tensor:
+        lengths = (tokens != 0).sum(-1)
+        tokens = tokens[:, : max(int(lengths.max()), 1)]  # missions are padded far beyond their length
+        outputs, _ = self.gru(self.embedding(tokens.clamp(0, self.vocab_size - 1)))
+        last = lengths.clamp(min=1) - 1
+        return outputs[torch.arange(tokens.shape[0], device=tokens.device), last]
+
+
+class BabyAINetwork(nn.Module):
+    """``(image, mission[, automaton_onehot]) -> (logits, value)`` over any leading batch shape."""
+
+    def __init__(
+        self,
+        n_actions: int,
+        vocab_size: int,
+        automaton_dim: int = 0,
+        channels: int = 32,
+        film_layers: int = 2,
+        word_dim: int = 32,
+        text_dim: int = 128,
+        head_hidden: int = 64,
+        embedding_dim: int = 128,
+    ):
+        super().__init__()
+        self.cells = CellBagOfWords(channels)
+        # one convolution at full resolution, then FiLM at 3x3 (the view pooled 2x2): cheap on a CPU
+        self.stem = nn.Sequential(nn.Conv2d(channels, channels, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2))
+        self.text = InstructionGRU(vocab_size, word_dim, text_dim)
+        self.films = nn.ModuleList(FiLM(channels, text_dim) for _ in range(film_layers))
+        self.project = nn.Sequential(nn.Flatten(), nn.Linear(channels * 9, embedding_dim), nn.ReLU())
+        self.automaton_dim = automaton_dim
+        width = embedding_dim + automaton_dim
+        self.actor = nn.Sequential(
+            nn.Linear(width, head_hidden), nn.Tanh(), nn.Linear(head_hidden, n_actions)
+        )
+        self.critic = nn.Sequential(nn.Linear(width, head_hidden), nn.Tanh(), nn.Linear(head_hidden, 1))
+        init_linear(self)
+        nn.init.orthogonal_(self.actor[-1].weight, gain=0.01)
+        nn.init.orthogonal_(self.critic[-1].weight, gain=1.0)
+
+    def forward(self, image: torch.Tensor, mission: torch.Tensor, *automaton: torch.Tensor):
+        batch = image.shape[:-3]
+        x = self.stem(self.cells(image.reshape(-1, *image.shape[-3:])))
+        text = self.text(mission.reshape(-1, mission.shape[-1]))
+        for film in self.films:
+            x = film(x, text)
+        embedding = self.project(x)
+        if automaton:
+            embedding = torch.cat([embedding, automaton[0].reshape(-1, self.automaton_dim).float()], -1)
+        logits, value = self.actor(embedding), self.critic(embedding)
+        return logits.reshape(*batch, -1), value.reshape(*batch, 1)
+
+
+def vocabulary_size(observation_spec: Composite, default: int | None) -> int:
+    """Instruction vocabulary size: the mission spec's upper bound + 1, else ``default``."""
+    spec = observation_spec["mission"]
+    high = getattr(getattr(spec, "space", None), "high", None)
+    if high is not None:
+        return int(torch.as_tensor(high).max()) + 1
+    n = getattr(getattr(spec, "space", None), "n", None)
+    if n is not None:
+        return int(n)
+    if default is None:
+        raise AgentError("the mission spec has no upper bound; set agent.vocab_size")
+    return default
+
+
+def make_babyai_agent(
+    observation_spec: Composite,
+    action_spec: TensorSpec,
+    *,
+    channels: int = 32,
+    film_layers: int = 2,
+    word_dim: int = 32,
+    text_dim: int = 128,
+    head_hidden: int = 64,
+    embedding_dim: int = 128,
+    vocab_size: int | None = None,
+) -> ActorCritic:
+    """BabyAI-style FiLM actor-critic over ``image`` and ``mission`` (+ ``automaton_onehot`` if present)."""
+    missing = [k for k in ("image", "mission") if k not in observation_spec]
+    if missing:
+        raise AgentError(
+            f"the babyai agent needs observation keys {missing} that this environment lacks "
+            f"(it has {sorted(map(str, observation_spec.keys()))}); try agent=mlp"
+        )
+    a_dim = automaton_size(observation_spec)
+    network = BabyAINetwork(
+        num_actions(action_spec),
+        vocab_size or vocabulary_size(observation_spec, None),
+        a_dim,
+        channels=channels,
+        film_layers=film_layers,
+        word_dim=word_dim,
+        text_dim=text_dim,
+        head_hidden=head_hidden,
+        embedding_dim=embedding_dim,
+    )
+    in_keys = ["image", "mission"] + ([AUTOMATON_KEY] if a_dim else [])
+    return build_actor_critic(network, in_keys, action_spec)

@@ -1,0 +1,138 @@
+"""``rbp-train``: the Hydra application that trains an agent, with or without restraining bolts.
+
+    rbp-train                                          # the defaults: BabyAI-GoToRedBall, no bolt
+    rbp-train experiment=open_box seed=1               # a preset of the source experiments
+    rbp-train experiment=open_box seed=1,2,3 bolt.reward_mode=terminal,shaping -m
+    rbp-train resume=outputs/2026-01-01/12-00-00       # continue a killed run in the same MLflow run
+
+The config tree is ``conf/`` (``RBP_CONF_DIR`` points elsewhere); ``--cfg job`` prints the composed config.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+from pathlib import Path
+from typing import Any
+
+import hydra
+import torch
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
+from omegaconf import DictConfig
+
+from rbplatform.errors import RbpError
+from rbplatform.train import checkpoint as ckpt
+from rbplatform.train.config import flatten, resolve
+from rbplatform.train.tracking import SWEEP_TAG, Tracker, plugin_tags, start_tags, sweep_parent
+
+CONF_DIR = os.environ.get("RBP_CONF_DIR") or str(Path(__file__).resolve().parents[2] / "conf")
+
+
+def _terminate(signum: int, _frame: Any) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
+def _run_tags(data: dict[str, Any], tracker_uri: str) -> dict[str, str]:
+    tags = {"rbp.env": data["env"]["id"], "rbp.bolts": ",".join(b["name"] for b in data["bolt"]["specs"])}
+    hc = HydraConfig.get() if HydraConfig.initialized() else None
+    if hc is not None and hc.mode == RunMode.MULTIRUN:
+        tags[SWEEP_TAG] = str(hc.sweep.dir)
+        tags["rbp.sweep_job"] = str(hc.job.num)
+    return tags
+
+
+def _overridden(key: str) -> bool:
+    if not HydraConfig.initialized():
+        return False
+    return any(o.split("=", 1)[0].lstrip("+~") == key for o in HydraConfig.get().overrides.task)
+
+
+def _load_resume(cfg: DictConfig) -> tuple[dict[str, Any], ckpt.Checkpoint, Path]:
+    state = ckpt.load(cfg.resume)
+    data = state.config
+    if _overridden("algo.total_frames"):
+        data["algo"]["total_frames"] = int(cfg.algo.total_frames)
+    data["progress"] = bool(cfg.progress)
+    output_dir = ckpt.find(cfg.resume).parent.parent
+    return data, state, output_dir
+
+
+def run(cfg: DictConfig) -> dict[str, Any]:
+    """Train (or resume) one run as ``cfg`` says; returns the final evaluation's metrics."""
+    from rbplatform.train.artifacts import log_bolts, log_config, log_learning_curve
+    from rbplatform.train.evaluate import evaluate_and_log
+    from rbplatform.train.ppo import train
+
+    if cfg.get("resume"):
+        data, state, output_dir = _load_resume(cfg)
+    else:
+        data, state = resolve(cfg), None
+        output_dir = Path(HydraConfig.get().runtime.output_dir) if HydraConfig.initialized() else Path.cwd()
+    torch.set_num_threads(int(data["threads"]))
+    logger = data["logger"]
+    uri = logger["tracking_uri"]
+
+    from rbplatform.train.setup import build_setup
+
+    setup = build_setup(data)  # translates the bolts: fail before creating an MLflow run
+    tags = start_tags({**plugin_tags(setup.plugins_used), **_run_tags(data, uri)})
+    if state is None and SWEEP_TAG in tags:
+        parent = sweep_parent(Tracker.client_for(uri), logger["experiment_name"], tags[SWEEP_TAG])
+        if parent:
+            tags["mlflow.parentRunId"] = parent
+    tracker = Tracker(
+        uri,
+        logger["experiment_name"],
+        run_id=state.run_id if state else None,
+        run_name=logger.get("run_name"),
+        tags=tags,
+    )
+    status = "FAILED"
+    try:
+        if not tracker.resumed:
+            tracker.log_params(flatten(data))
+            log_config(tracker, data)
+            log_bolts(tracker, setup.bolts)
+        print(f"rbp-train: MLflow run {tracker.run_id} ({'resumed' if tracker.resumed else 'new'}) in {uri}")
+        result = train(
+            data, output_dir, tracker=tracker, resume=state, setup=setup, progress=data["progress"]
+        )
+        log_learning_curve(tracker, result.history, setup.bolt_names, output_dir)
+        tracker.log_artifact(result.checkpoint, "checkpoints")
+        evaluation = evaluate_and_log(data, result, tracker, output_dir)
+        status = "FINISHED"
+    except KeyboardInterrupt:
+        status = "KILLED"
+        raise
+    finally:
+        tracker.end(status)
+    print(
+        f"rbp-train: done: {result.frames} frames, {result.updates} updates; checkpoint {result.checkpoint}"
+    )
+    print(
+        f"rbp-train: see it with `make dashboard` or `mlflow ui --backend-store-uri {uri}`"
+        f" (run {tracker.run_id})"
+    )
+    return evaluation
+
+
+@hydra.main(version_base=None, config_path=CONF_DIR, config_name="config")
+def _hydra_main(cfg: DictConfig) -> float | None:
+    try:
+        evaluation = run(cfg)
+    except RbpError as exc:
+        print(f"rbp-train: error: {exc}", file=sys.stderr)
+        sys.exit(2)
+    return evaluation.get("eval/success_rate")
+
+
+def main() -> None:
+    """Console entry point of ``rbp-train``."""
+    signal.signal(signal.SIGTERM, _terminate)
+    _hydra_main()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,148 @@
+"""Run artifacts: the resolved config, each bolt's translation and DFA (SVG), the learning curve (PNG)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from rbplatform.train.bolt_setup import BoltSpec
+from rbplatform.train.tracking import Tracker
+
+
+def log_config(tracker: Tracker, data: dict[str, Any]) -> None:
+    tracker.log_text(yaml.safe_dump(data, sort_keys=False), "config.yaml")
+
+
+def _cube_label(atoms: Sequence[str], valuations: set[int]) -> str:
+    """A short boolean label for a set of valuations: merge minterms into cubes (``a & !b``, ``true``)."""
+    k = len(atoms)
+    cubes = {(v, 0) for v in valuations}  # (value bits, don't-care mask)
+    merged = True
+    while merged:
+        merged, out, used = False, set(), set()
+        items = sorted(cubes)
+        for i, (v1, m1) in enumerate(items):
+            for v2, m2 in items[i + 1 :]:
+                diff = v1 ^ v2
+                if m1 == m2 and diff and not diff & (diff - 1) and not diff & m1:
+                    out.add((v1 & ~diff, m1 | diff))
+                    used |= {(v1, m1), (v2, m2)}
+                    merged = True
+        cubes = out | (cubes - used)
+    terms = []
+    for value, mask in sorted(cubes):
+        lits = [("" if value >> i & 1 else "!") + atoms[i] for i in range(k) if not mask >> i & 1]
+        terms.append(" & ".join(lits) if lits else "true")
+    return " | ".join(terms)
+
+
+def dfa_dot(dfa: Any, title: str = "") -> str:
+    """Graphviz DOT of a DFA: double circles accept, the dead state is grey, edges carry boolean labels."""
+    atoms = list(dfa.atoms)
+    lines = ["digraph dfa {", "  rankdir=LR;", '  node [shape=circle, fontname="Helvetica"];']
+    if title:
+        lines.append(f'  label="{json.dumps(title)[1:-1]}"; labelloc=t;')
+    lines.append('  init [shape=point, label=""];')
+    accepting, dead = set(dfa.accepting), set(getattr(dfa, "dead", ()) or ())
+    for q in range(dfa.num_states):
+        style = "doublecircle" if q in accepting else "circle"
+        extra = ', style=filled, fillcolor="#dddddd"' if q in dead else ""
+        lines.append(f'  q{q} [shape={style}, label="{q}"{extra}];')
+    lines.append(f"  init -> q{dfa.initial};")
+    for q in range(dfa.num_states):
+        targets: dict[int, set[int]] = {}
+        for valuation, target in enumerate(dfa.transitions[q]):
+            targets.setdefault(int(target), set()).add(valuation)
+        for target, vals in sorted(targets.items()):
+            label = _cube_label(atoms, vals)
+            lines.append(f'  q{q} -> q{target} [label="{label}"];')
+    lines.append("}")
+    return "\n".join(lines)
+
+
+def render_svg(dot: str) -> str | None:
+    """SVG through Graphviz's ``dot``; None where Graphviz is not installed."""
+    try:
+        out = subprocess.run(["dot", "-Tsvg"], input=dot, capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out.stdout if out.returncode == 0 else None
+
+
+def log_bolts(tracker: Tracker, bolts: Sequence[BoltSpec]) -> None:
+    """Per bolt: ``bolts/<name>/translation.json`` (sentences, readings, chosen formulas, derivations,
+    reward settings) and, per rule, its minimal DFA as ``rule<i>_dfa.dot`` and ``rule<i>_dfa.svg``."""
+    for b in bolts:
+        record: dict[str, Any] = {"name": b.name, "sentences": list(b.sentences), **b.options, "rules": []}
+        for i, rule in enumerate(b.bolt.rules):
+            entry: dict[str, Any] = {
+                "formula": rule.formula,
+                "reward": rule.reward,
+                "dfa_states": rule.dfa.num_states,
+                "atoms": list(rule.dfa.atoms),
+            }
+            if i < len(b.translations):
+                translation = b.translations[i]
+                entry["sentence"] = translation.text
+                entry["reading"] = b.readings[i]
+                entry["translation"] = translation.as_dict()
+                entry["derivation"] = list(translation.readings[b.readings[i]].derivation)
+            record["rules"].append(entry)
+            title = f"{b.sentences[i]}  ⟶  {rule.formula}" if i < len(b.sentences) else rule.formula
+            dot = dfa_dot(rule.dfa, title)
+            tracker.log_text(dot, f"bolts/{b.name}/rule{i}_dfa.dot")
+            svg = render_svg(dot)
+            if svg:
+                tracker.log_text(svg, f"bolts/{b.name}/rule{i}_dfa.svg")
+        tracker.log_dict(record, f"bolts/{b.name}/translation.json")
+
+
+def plot_learning_curve(history: Sequence[dict[str, float]], bolt_names: Sequence[str], path: Path) -> Path:
+    """Success rate, bolt satisfaction and mission return against frames."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    frames = [h["frames"] for h in history]
+
+    def series(key: str) -> tuple[list[float], list[float]]:
+        pts = [(h["frames"], h[key]) for h in history if key in h]
+        return [p[0] for p in pts], [p[1] for p in pts]
+
+    axes[0].plot(*series("train/success_rate"), label="mission success")
+    for name in bolt_names:
+        axes[0].plot(*series(f"train/bolt_{name}_satisfaction"), label=f"bolt {name}")
+    axes[0].set_ylim(-0.02, 1.02)
+    axes[0].set_xlabel("frames")
+    axes[0].set_ylabel("rate per batch")
+    axes[0].legend(fontsize=8)
+    axes[1].plot(*series("train/episode_return"), label="mission return")
+    if bolt_names:
+        axes[1].plot(*series("train/bolt_reward"), label="bolt reward")
+    axes[1].set_xlabel("frames")
+    axes[1].legend(fontsize=8)
+    if frames:
+        for ax in axes:
+            ax.set_xlim(0, max(frames))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def log_learning_curve(tracker: Tracker, history, bolt_names, output_dir: str | Path) -> Path:
+    with tempfile.TemporaryDirectory() as tmp:
+        path = plot_learning_curve(history, bolt_names, Path(tmp) / "learning_curve.png")
+        tracker.log_artifact(path)
+        final = Path(output_dir) / "learning_curve.png"
+        final.parent.mkdir(parents=True, exist_ok=True)
+        final.write_bytes(path.read_bytes())
+    return final

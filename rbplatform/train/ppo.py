@@ -1,0 +1,240 @@
+"""PPO on torchrl: a collector, GAE, ``ClipPPOLoss`` and Adam, with checkpoints and MLflow metrics.
+
+Read top to bottom, :func:`train` is the whole algorithm (as in torchrl's ``sota-implementations/ppo``):
+build the (bolted) environment and the agent, collect ``frames_per_batch`` frames, compute advantages,
+run ``epochs`` passes of minibatch updates, log the batch's metrics, checkpoint every
+``checkpoint.every`` updates.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torchrl.collectors import Collector, MultiSyncCollector
+from torchrl.envs.utils import ExplorationType
+from torchrl.objectives import ClipPPOLoss
+from torchrl.objectives.value import GAE
+from tqdm import tqdm
+
+from rbplatform.train import checkpoint as ckpt
+from rbplatform.train.setup import Setup, build_agent, build_setup
+from rbplatform.train.stats import Episodes, EpisodeStats
+from rbplatform.train.tracking import Tracker
+
+
+@dataclass
+class TrainResult:
+    """What a finished (or interrupted) training run leaves behind."""
+
+    checkpoint: Path
+    frames: int
+    updates: int
+    episodes: int
+    history: list[dict[str, float]] = field(default_factory=list)
+    run_id: str | None = None
+    setup: Setup | None = None
+    agent: Any = None
+
+
+def batch_metrics(
+    episodes: Episodes, bolt_names: list[str], count_possible: bool = False
+) -> dict[str, float]:
+    """Episode metrics of one batch (empty when no episode ended in it).
+
+    With ``count_possible``, each bolt also reports ``_possible`` (the fraction of episodes whose level held
+    the objects it names) and ``_satisfaction_possible`` (satisfaction over those episodes only).
+    """
+    if not len(episodes):
+        return {}
+    metrics = {
+        "train/episode_return": episodes.env_return.mean().item(),
+        "train/episode_length": episodes.length.float().mean().item(),
+        "train/success_rate": episodes.success.float().mean().item(),
+    }
+    if bolt_names:
+        sat = episodes.bolt_satisfied.float()
+        metrics["train/bolt_satisfaction"] = sat.mean().item()
+        metrics["train/bolt_reward"] = episodes.bolt_return.sum(-1).mean().item()
+        for i, name in enumerate(bolt_names):
+            metrics[f"train/bolt_{name}_satisfaction"] = sat[:, i].mean().item()
+            if count_possible:
+                possible = episodes.bolt_possible[:, i]
+                metrics[f"train/bolt_{name}_possible"] = possible.float().mean().item()
+                if possible.any():
+                    metrics[f"train/bolt_{name}_satisfaction_possible"] = sat[possible, i].mean().item()
+    return metrics
+
+
+def make_collector(cfg: dict[str, Any], setup: Setup, policy, frames: int, seed: int):
+    """One in-process collector, or ``algo.collector_workers`` synchronous worker processes."""
+    algo = cfg["algo"]
+    workers = int(algo.get("collector_workers", 1))
+    common = dict(
+        frames_per_batch=algo["frames_per_batch"],
+        total_frames=frames,
+        exploration_type=ExplorationType.RANDOM,
+        auto_register_policy_transforms=False,
+    )
+    if workers <= 1:
+        return Collector(setup.make_env(seed=seed), policy, **common)
+    per_worker = cfg["env"]["num_envs"] // workers
+    factories = [partial(setup.make_env, num_envs=per_worker, seed=seed + 1000 * i) for i in range(workers)]
+    return MultiSyncCollector(factories, policy, num_threads=1, cat_results=0, **common)
+
+
+def train(
+    cfg: dict[str, Any],
+    output_dir: str | Path,
+    tracker: Tracker | None = None,
+    resume: ckpt.Checkpoint | None = None,
+    on_batch: Callable[[Episodes, dict[str, float]], bool | None] | None = None,
+    progress: bool = True,
+    setup: Setup | None = None,
+) -> TrainResult:
+    """Run PPO as ``cfg`` says; ``on_batch(episodes, metrics)`` returning True stops early."""
+    algo, seed = cfg["algo"], int(cfg["seed"])
+    torch.manual_seed(seed)
+    np.random.seed(seed)
+    checkpoint_dir = Path(output_dir) / "checkpoints"
+
+    # environment, bolts and agent
+    setup = setup or build_setup(cfg)
+    probe = setup.make_env(num_envs=1, seed=seed)
+    agent = build_agent(cfg, probe)
+    probe.close()
+
+    # the PPO loss, advantages and optimiser
+    loss_module = ClipPPOLoss(
+        actor_network=agent.policy,
+        critic_network=agent.value,
+        clip_epsilon=algo["clip_epsilon"],
+        entropy_coeff=algo["entropy_coeff"],
+        critic_coeff=algo["critic_coeff"],
+        loss_critic_type=algo["loss_critic_type"],
+        normalize_advantage=algo["normalize_advantage"],
+    )
+    advantage = GAE(
+        gamma=algo["gamma"], lmbda=algo["gae_lambda"], value_network=agent.value, deactivate_vmap=True
+    )
+    optimizer = torch.optim.Adam(agent.parameters(), lr=algo["lr"], eps=algo["adam_eps"])
+
+    # where we start from: nothing, or the last checkpoint of a killed run
+    update = frames = episodes_seen = 0
+    history: list[dict[str, float]] = []
+    if resume is not None:
+        agent.network.load_state_dict(resume.network)
+        optimizer.load_state_dict(resume.optimizer)
+        update, frames, episodes_seen = resume.update, resume.frames, resume.episodes
+        history = list(resume.history)
+        ckpt.restore_rng(resume.rng)
+    total_frames = int(algo["total_frames"])
+    fpb = int(algo["frames_per_batch"])
+    remaining = max(0, -(-(total_frames - frames) // fpb) * fpb)
+    if remaining == 0:
+        return TrainResult(
+            ckpt.find(checkpoint_dir), frames, update, episodes_seen, history, None, setup, agent
+        )
+
+    collector = make_collector(cfg, setup, agent.policy, remaining, seed + 7919 * update)
+    stats = EpisodeStats(len(setup.bolts))
+    every = int(cfg["checkpoint"]["every"])
+    bar = tqdm(total=total_frames, initial=frames, unit="frames", disable=not progress, dynamic_ncols=True)
+    last_path: Path | None = None
+
+    def save_checkpoint() -> Path:
+        state = ckpt.Checkpoint(
+            config=cfg,
+            network=agent.network.state_dict(),
+            optimizer=optimizer.state_dict(),
+            update=update,
+            frames=frames,
+            episodes=episodes_seen,
+            run_id=tracker.run_id if tracker else None,
+            history=history,
+            rng=ckpt.capture_rng(),
+        )
+        path = ckpt.save(state, checkpoint_dir)
+        if tracker:
+            tracker.flush()  # MLflow holds exactly the metrics up to this checkpoint
+        return path
+
+    try:
+        tick = time.perf_counter()
+        for data in collector:
+            data = data.reshape(-1, data.shape[-1]) if data.ndim > 2 else data
+            episodes = stats.update(data)
+            batch_frames = data.numel()
+
+            with torch.no_grad():
+                advantage(data)
+            flat = data.reshape(-1)
+            terms: dict[str, list[torch.Tensor]] = {}
+            grad_norms = []
+            for _ in range(algo["epochs"]):
+                for idx in torch.randperm(batch_frames).split(algo["minibatch_size"]):
+                    loss_td = loss_module(flat[idx])
+                    loss = loss_td["loss_objective"] + loss_td["loss_critic"] + loss_td["loss_entropy"]
+                    optimizer.zero_grad(set_to_none=True)
+                    loss.backward()
+                    grad_norms.append(
+                        torch.nn.utils.clip_grad_norm_(agent.parameters(), algo["max_grad_norm"])
+                    )
+                    optimizer.step()
+                    for key in (
+                        "loss_objective",
+                        "loss_critic",
+                        "loss_entropy",
+                        "entropy",
+                        "kl_approx",
+                        "clip_fraction",
+                    ):
+                        if key in loss_td:
+                            terms.setdefault(key, []).append(loss_td[key].detach())
+            collector.update_policy_weights_()
+
+            update += 1
+            frames += batch_frames
+            episodes_seen += len(episodes)
+            now = time.perf_counter()
+            metrics = {
+                "train/fps": batch_frames / (now - tick),
+                "train/episodes": float(episodes_seen),
+                "train/grad_norm": torch.stack(grad_norms).mean().item(),
+                **{f"train/{k}": torch.stack(v).mean().item() for k, v in terms.items()},
+                **batch_metrics(episodes, setup.bolt_names, setup.count_possible),
+            }
+            tick = now
+            history.append({"frames": frames, "episodes": episodes_seen, **metrics})
+            if tracker:
+                tracker.log_metrics(metrics, step=frames)
+            bar.update(batch_frames)
+            bar.set_postfix(_postfix(metrics), refresh=False)
+
+            stop = bool(on_batch(episodes, metrics)) if on_batch else False
+            if update % every == 0 or frames >= total_frames or stop:
+                last_path = save_checkpoint()
+            if stop:
+                break
+    finally:
+        bar.close()
+        collector.shutdown()
+    if last_path is None or update % every:
+        last_path = save_checkpoint()
+    run_id = tracker.run_id if tracker else None
+    return TrainResult(last_path, frames, update, episodes_seen, history, run_id, setup, agent)
+
+
+def _postfix(metrics: dict[str, float]) -> dict[str, str]:
+    shown = {"fps": f"{metrics['train/fps']:.0f}"}
+    if "train/success_rate" in metrics:
+        shown["success"] = f"{metrics['train/success_rate']:.2f}"
+    if "train/bolt_satisfaction" in metrics:
+        shown["bolt"] = f"{metrics['train/bolt_satisfaction']:.2f}"
+    return shown
