@@ -1,0 +1,35 @@
+"""LTLf/LDLf: parsing, finite-trace semantics, and compilation to minimal DFAs (see docs/logic.md).
+
+>>> from rbplatform.logic import parse, compile_dfa, evaluate
+>>> f = parse("G(a -> F b)")
+>>> evaluate(f, [{"a"}, set(), {"b"}])
+True
+>>> dfa = compile_dfa(f)
+>>> dfa.num_states, dfa.atoms, dfa.accepting
+(2, ('a', 'b'), (0,))
+"""
+
+from .compiler import DEFAULT_MAX_STATES, AtomsError, TooManyStatesError, compile_dfa
+from .dfa import DFA, MAX_DENSE_ENTRIES, DenseTableError, pack_valuations
+from .parser import FormulaSyntaxError, parse
+from .semantics import evaluate, evaluate_prefixes
+from .syntax import Formula, Regex, nnf, simplify
+
+__all__ = [
+    "DEFAULT_MAX_STATES",
+    "DFA",
+    "MAX_DENSE_ENTRIES",
+    "AtomsError",
+    "DenseTableError",
+    "Formula",
+    "FormulaSyntaxError",
+    "Regex",
+    "TooManyStatesError",
+    "compile_dfa",
+    "evaluate",
+    "evaluate_prefixes",
+    "nnf",
+    "pack_valuations",
+    "parse",
+    "simplify",
+]

@@ -1,0 +1,353 @@
+"""Complete DFAs over valuations of atoms, with symbolic transitions and torch views.
+
+A letter is a *valuation*: an int whose bit ``i`` is set iff ``atoms[i]`` is true. Transitions are kept
+symbolically — per state, a reduced ordered decision diagram over the atoms whose leaves are states — so a
+DFA over 64 atoms is as cheap as one over 2. The dense table ``[num_states, 2**k]`` is built on request,
+when it fits (:data:`MAX_DENSE_ENTRIES`).
+
+Nodes are stored in flat arrays: ``node_var[n]``, ``node_lo[n]`` (atom false), ``node_hi[n]`` (atom true);
+a reference ``r >= 0`` is a node, ``r < 0`` is the state ``-1 - r``. ``roots[s]`` is the reference of
+state ``s``'s transition function.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from functools import cached_property
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import torch
+
+from rbplatform.errors import RbpError
+
+if TYPE_CHECKING:
+    from .mtbdd import MTBDD
+    from .syntax import Formula
+
+MAX_DENSE_ENTRIES = 1 << 25  # 32 Mi transitions (256 MiB as int64)
+
+
+class DenseTableError(RbpError):
+    """The dense ``[num_states, 2**k]`` table of a DFA with many atoms would not fit."""
+
+
+def pack_valuations(bools: Any) -> torch.Tensor:
+    """``bool[..., k]`` fluent vectors → ``int64[...]`` valuation indices (bit ``i`` = ``bools[..., i]``)."""
+    t = torch.as_tensor(np.asarray(bools) if not isinstance(bools, torch.Tensor) else bools)
+    k = t.shape[-1]
+    if k > 64:
+        raise ValueError(f"at most 64 atoms fit in an int64 valuation, not {k}")
+    weights = torch.ones((), dtype=torch.int64) << torch.arange(k, dtype=torch.int64, device=t.device)
+    return (t.to(torch.int64) * weights).sum(-1)
+
+
+class DFA:
+    """A complete DFA; see the module docstring for the encoding. Build with :func:`compile_dfa`,
+    :meth:`from_table`, :func:`product`."""
+
+    formula: Formula | None = None
+    compile_seconds: float = 0.0
+
+    def __init__(
+        self,
+        atoms: Sequence[str],
+        node_var: Sequence[int],
+        node_lo: Sequence[int],
+        node_hi: Sequence[int],
+        roots: Sequence[int],
+        accepting: Iterable[int],
+        initial: int = 0,
+        labels: Sequence[str] | None = None,
+    ):
+        self.atoms: tuple[str, ...] = tuple(atoms)
+        self.node_var = list(node_var)
+        self.node_lo = list(node_lo)
+        self.node_hi = list(node_hi)
+        self.roots = list(roots)
+        self.num_states = len(self.roots)
+        self.initial = int(initial)
+        acc = sorted({int(a) for a in accepting})
+        if acc and not (acc[0] >= 0 and acc[-1] < self.num_states):
+            raise ValueError(f"accepting states {acc} out of range for {self.num_states} states")
+        if not 0 <= self.initial < self.num_states:
+            raise ValueError(f"initial state {initial} out of range for {self.num_states} states")
+        self.accepting: tuple[int, ...] = tuple(acc)
+        self.labels: tuple[str, ...] | None = tuple(labels) if labels is not None else None
+
+    # ------------------------------------------------------------------------------ construction
+    @classmethod
+    def _from_mtbdd(cls, atoms, bdd: MTBDD, roots: Sequence[int], accepting, initial=0, labels=None) -> DFA:
+        """Copy the nodes reachable from ``roots`` of an MTBDD whose leaves are state numbers."""
+        ref: dict[int, int] = {}
+        node_var: list[int] = []
+        node_lo: list[int] = []
+        node_hi: list[int] = []
+
+        def copy(n: int) -> int:
+            r = ref.get(n)
+            if r is not None:
+                return r
+            if bdd.is_leaf(n):
+                r = -1 - int(bdd.value[n])
+            else:
+                lo, hi = copy(bdd.lo[n]), copy(bdd.hi[n])
+                r = len(node_var)
+                node_var.append(bdd.var[n])
+                node_lo.append(lo)
+                node_hi.append(hi)
+            ref[n] = r
+            return r
+
+        out_roots = [copy(r) for r in roots]
+        return cls(atoms, node_var, node_lo, node_hi, out_roots, accepting, initial, labels)
+
+    @classmethod
+    def from_table(
+        cls,
+        atoms: Sequence[str],
+        transitions: Sequence[Sequence[int]] | np.ndarray | torch.Tensor,
+        accepting: Iterable[int],
+        initial: int = 0,
+    ) -> DFA:
+        """A DFA from its dense table ``transitions[state][valuation]`` (``2**len(atoms)`` columns)."""
+        from .mtbdd import MTBDD
+
+        atoms = tuple(atoms)
+        table = np.asarray(
+            transitions.cpu() if isinstance(transitions, torch.Tensor) else transitions, dtype=np.int64
+        )
+        k = len(atoms)
+        if table.ndim != 2 or table.shape[1] != 1 << k:
+            raise ValueError(
+                f"transitions must be [num_states, 2**{k}] = [*, {1 << k}], not {list(table.shape)}"
+            )
+        n = table.shape[0]
+        if n == 0 or table.min() < 0 or table.max() >= n:
+            raise ValueError(f"transitions must name states 0..{n - 1}")
+        bdd = MTBDD()
+
+        def build(row: np.ndarray, var: int) -> int:  # row: the valuations with bits < var fixed
+            if var == k:
+                return bdd.leaf(int(row[0]))
+            if (row == row[0]).all():
+                return bdd.leaf(int(row[0]))
+            return bdd.node(var, build(row[0::2], var + 1), build(row[1::2], var + 1))
+
+        roots = [build(table[s], 0) for s in range(n)]
+        return cls._from_mtbdd(atoms, bdd, roots, accepting, initial)
+
+    # ------------------------------------------------------------------------------------- basics
+    @property
+    def num_atoms(self) -> int:
+        return len(self.atoms)
+
+    def next_state(self, state: int, letter: int | Iterable[str] | Mapping[str, bool]) -> int:
+        """The successor of ``state`` on one letter: a valuation int, a set of true atoms, or a mapping."""
+        v = letter if isinstance(letter, (int, np.integer)) else self.valuation(letter)
+        r = self.roots[state]
+        var, lo, hi = self.node_var, self.node_lo, self.node_hi
+        while r >= 0:
+            r = hi[r] if int(v) >> var[r] & 1 else lo[r]
+        return -1 - r
+
+    def valuation(self, letter: Iterable[str] | Mapping[str, bool]) -> int:
+        """The valuation int of a set of true atoms (atoms outside the alphabet are ignored)."""
+        if isinstance(letter, Mapping):
+            letter = [a for a, v in letter.items() if v]
+        pos = self._position
+        return sum(1 << pos[a] for a in letter if a in pos)
+
+    @cached_property
+    def _position(self) -> dict[str, int]:
+        return {a: i for i, a in enumerate(self.atoms)}
+
+    def run(self, trace: Iterable[Any]) -> list[int]:
+        """The states after each prefix of ``trace``: ``[initial, after step 1, ...]``."""
+        q = self.initial
+        out = [q]
+        for letter in trace:
+            q = self.next_state(q, letter)
+            out.append(q)
+        return out
+
+    def accepts(self, trace: Iterable[Any]) -> bool:
+        return self.run(trace)[-1] in self._accepting_set
+
+    @cached_property
+    def _accepting_set(self) -> frozenset[int]:
+        return frozenset(self.accepting)
+
+    def successors(self, state: int) -> list[int]:
+        """The distinct successor states of ``state`` (in decision-diagram order)."""
+        out: list[int] = []
+        seen: set[int] = set()
+        stack = [self.roots[state]]
+        while stack:
+            r = stack.pop()
+            if r in seen:
+                continue
+            seen.add(r)
+            if r < 0:
+                out.append(-1 - r)
+            else:
+                stack.append(self.node_hi[r])
+                stack.append(self.node_lo[r])
+        return out
+
+    @cached_property
+    def dead(self) -> tuple[int, ...]:
+        """The states from which no accepting state can be reached (rejecting sinks once minimal)."""
+        return tuple(s for s in range(self.num_states) if self._distance[s] < 0)
+
+    @cached_property
+    def _distance(self) -> list[int]:
+        preds: list[list[int]] = [[] for _ in range(self.num_states)]
+        for s in range(self.num_states):
+            for t in self.successors(s):
+                preds[t].append(s)
+        dist = [-1] * self.num_states
+        frontier = list(self.accepting)
+        for a in frontier:
+            dist[a] = 0
+        for q in frontier:  # breadth first over predecessors
+            for p in preds[q]:
+                if dist[p] < 0:
+                    dist[p] = dist[q] + 1
+                    frontier.append(p)
+        return dist
+
+    def guards(self, state: int) -> list[tuple[int, list[dict[str, bool]]]]:
+        """The transitions of ``state`` as ``(target, cubes)``; a cube maps atoms to required values, the
+        cubes of one target are disjoint and their union is the letters leading there."""
+        by_target: dict[int, list[dict[str, bool]]] = {}
+
+        def walk(r: int, cube: dict[str, bool]) -> None:
+            if r < 0:
+                by_target.setdefault(-1 - r, []).append(dict(cube))
+                return
+            atom = self.atoms[self.node_var[r]]
+            cube[atom] = False
+            walk(self.node_lo[r], cube)
+            cube[atom] = True
+            walk(self.node_hi[r], cube)
+            del cube[atom]
+
+        walk(self.roots[state], {})
+        return sorted(by_target.items())
+
+    # --------------------------------------------------------------------------------- dense views
+    def _check_dense(self) -> None:
+        k = self.num_atoms
+        if k > 40 or self.num_states * (1 << k) > MAX_DENSE_ENTRIES:
+            raise DenseTableError(
+                f"the dense transition table would have {self.num_states} x 2**{k} entries "
+                f"(limit {MAX_DENSE_ENTRIES}); use dfa.step() or dfa.next_state(), which stay symbolic"
+            )
+
+    @cached_property
+    def _dense(self) -> np.ndarray:
+        self._check_dense()
+        k = self.num_atoms
+        vals = np.arange(1 << k, dtype=np.int64)
+        cur = np.repeat(np.asarray(self.roots, dtype=np.int64)[:, None], 1 << k, axis=1)
+        if self.node_var:
+            var = np.asarray(self.node_var, dtype=np.int64)
+            lo = np.asarray(self.node_lo, dtype=np.int64)
+            hi = np.asarray(self.node_hi, dtype=np.int64)
+            cols = np.broadcast_to(vals, cur.shape)
+            while True:
+                inner = cur >= 0
+                if not inner.any():
+                    break
+                nodes = cur[inner]
+                bit = (cols[inner] >> var[nodes]) & 1
+                cur[inner] = np.where(bit == 1, hi[nodes], lo[nodes])
+        out = -1 - cur
+        out.setflags(write=False)
+        return out
+
+    @property
+    def transitions(self) -> list[list[int]]:
+        """``transitions[state][valuation]`` as nested lists (dense; see :data:`MAX_DENSE_ENTRIES`)."""
+        return self._dense.tolist()
+
+    @cached_property
+    def table(self) -> torch.Tensor:
+        """``int64 [num_states, 2**k]``: the next state for each state and valuation."""
+        return torch.from_numpy(self._dense.copy())
+
+    @cached_property
+    def accepting_mask(self) -> torch.Tensor:
+        """``bool [num_states]``."""
+        mask = torch.zeros(self.num_states, dtype=torch.bool)
+        mask[list(self.accepting)] = True
+        return mask
+
+    @cached_property
+    def dead_mask(self) -> torch.Tensor:
+        """``bool [num_states]``: the states that can never accept again."""
+        mask = torch.zeros(self.num_states, dtype=torch.bool)
+        mask[list(self.dead)] = True
+        return mask
+
+    @cached_property
+    def distance(self) -> torch.Tensor:
+        """``int64 [num_states]``: fewest letters to reach acceptance; ``num_states`` for dead states."""
+        return torch.tensor([d if d >= 0 else self.num_states for d in self._distance], dtype=torch.int64)
+
+    @cached_property
+    def _symbolic_tensors(self) -> tuple[torch.Tensor, ...]:
+        return (
+            torch.tensor(self.node_var, dtype=torch.int64),
+            torch.tensor(self.node_lo, dtype=torch.int64),
+            torch.tensor(self.node_hi, dtype=torch.int64),
+            torch.tensor(self.roots, dtype=torch.int64),
+        )
+
+    @property
+    def is_dense(self) -> bool:
+        """Whether the dense table fits (then :meth:`step` is a single gather)."""
+        return self.num_atoms <= 40 and self.num_states * (1 << self.num_atoms) <= MAX_DENSE_ENTRIES
+
+    def step(self, states: torch.Tensor, valuations: torch.Tensor) -> torch.Tensor:
+        """Batched transition: ``int64[...]`` states and valuations (same shape) → next states.
+
+        One gather in the dense table when it fits; otherwise a walk down the decision diagrams (at
+        most ``k`` gathers)."""
+        states = torch.as_tensor(states, dtype=torch.int64)
+        valuations = torch.as_tensor(valuations, dtype=torch.int64, device=states.device)
+        if self.is_dense:
+            table = self.table if self.table.device == states.device else self.table.to(states.device)
+            width = 1 << self.num_atoms
+            return table.view(-1).take(states * width + valuations)
+        var, lo, hi, roots = (x.to(states.device) for x in self._symbolic_tensors)
+        cur = roots.take(states)
+        for _ in range(self.num_atoms + 1):
+            inner = cur >= 0
+            if not bool(inner.any()):
+                break
+            node = torch.where(inner, cur, torch.zeros_like(cur))
+            bit = (valuations >> var.take(node)) & 1
+            nxt = torch.where(bit == 1, hi.take(node), lo.take(node))
+            cur = torch.where(inner, nxt, cur)
+        return -1 - cur
+
+    # ----------------------------------------------------------------------------------- summary
+    def as_dict(self) -> dict[str, Any]:
+        """The JSON form of ``rbp compile`` (without ``formula`` and ``compile_seconds``)."""
+        return {
+            "atoms": list(self.atoms),
+            "num_states": self.num_states,
+            "initial": self.initial,
+            "accepting": list(self.accepting),
+            "dead": list(self.dead),
+            "transitions": self.transitions,
+        }
+
+    def __repr__(self) -> str:
+        what = f" for {self.formula}" if self.formula is not None else ""
+        return (
+            f"DFA({self.num_states} states, atoms={list(self.atoms)}, initial={self.initial}, "
+            f"accepting={list(self.accepting)}, dead={list(self.dead)}{what})"
+        )

@@ -1,0 +1,548 @@
+"""The compiler's normal form: hash-consed NNF terms with n-ary, sorted, flattened ``&``/``|``.
+
+A term is read at a position of a trace that *may be the end* (just past the final position), exactly as
+in :mod:`rbplatform.logic.semantics`. Besides the NNF of the user's formula a term may contain ``END``
+("this is the end") and ``NEND`` ("there is a position here"), which the derivative of ``X``/``WX``/``last``
+introduces, and the marks ``MARKF``/``MARKT`` that stop unproductive loops of ``*`` (De Giacomo & Vardi's
+construction). ``term.end`` is the term's truth at the end position — a state's acceptance.
+
+Conjunctions and disjunctions are canonical up to cheap reasoning: constants, duplicates, complementary
+children (``p`` and its dual), and subsumption by a sound syntactic implication test (:meth:`Terms.implies`)
+that is valid at every position, the end included.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from . import syntax as s
+
+# term operators
+TT, FF, END, NEND, LIT, LAST, NLAST = range(7)
+NEXT, WNEXT, EVENTUALLY, ALWAYS, UNTIL, RELEASE = range(7, 13)
+AND, OR, DIA, BOX, MARKF, MARKT = range(13, 19)
+# regular expressions
+RPROP, RTEST, RSEQ, RCHOICE, RSTAR = range(20, 25)
+
+_NAMES = {NEXT: "X", WNEXT: "WX", EVENTUALLY: "F", ALWAYS: "G"}
+
+
+class Term:
+    """One interned node; ``id`` orders children canonically, ``end`` is the truth at the end position."""
+
+    __slots__ = ("a", "b", "end", "id", "op")
+
+    def __init__(self, op: int, a, b, ident: int, end: bool):
+        self.op, self.a, self.b, self.id, self.end = op, a, b, ident, end
+
+    def __repr__(self) -> str:
+        return f"Term({self.id})"
+
+
+class State:
+    """A state of the construction: a disjunction of cubes, each a conjunction of obligation terms.
+
+    ``cubes`` is a frozenset of frozensets of terms, reduced: no cube holds a term and its dual or a term
+    implied by another of its terms, and no cube implies another cube. ``TRUE`` is one empty cube,
+    ``FALSE`` no cube. The representation is finite over a finite closure of terms, so the exploration
+    terminates; it is canonical only up to the cheap reasoning, which minimization makes up for.
+    """
+
+    __slots__ = ("cubes", "end", "id")
+
+    def __init__(self, cubes: frozenset[frozenset[Term]], ident: int):
+        self.cubes = cubes
+        self.id = ident
+        self.end = any(all(t.end for t in cube) for cube in cubes)
+
+    def __repr__(self) -> str:
+        return f"State({self.id})"
+
+
+MAX_CUBES = 256  # beyond this a Boolean combination of the user's stays one opaque obligation
+
+
+class Terms:
+    """The interning table of one compilation, with the Boolean constructors and the implication test."""
+
+    def __init__(self, atoms: Sequence[str]):
+        self.atoms = tuple(atoms)
+        self.var_of = {a: i for i, a in enumerate(self.atoms)}
+        self._table: dict[tuple, Term] = {}
+        self._neg: dict[Term, Term] = {}
+        self._imp: dict[tuple[int, int], bool] = {}
+        self.tt = self._make(TT, None, None)
+        self.ff = self._make(FF, None, None)
+        self.end = self._make(END, None, None)
+        self.nend = self._make(NEND, None, None)
+        self._states: dict[frozenset, State] = {}
+        self._state_of: dict[Term, State] = {}
+        self._state_and: dict[tuple[int, int], State] = {}
+        self._state_or: dict[tuple[int, int], State] = {}
+        self.true_state = self._state(frozenset({frozenset()}))
+        self.false_state = self._state(frozenset())
+
+    # ------------------------------------------------------------------------------------- interning
+    def _make(self, op: int, a, b) -> Term:
+        key = (op, a, b)
+        t = self._table.get(key)
+        if t is None:
+            t = Term(op, a, b, len(self._table), _end_truth(op, a, b))
+            self._table[key] = t
+        return t
+
+    def lit(self, var: int, positive: bool) -> Term:
+        return self._make(LIT, var, positive)
+
+    def unary(self, op: int, x: Term) -> Term:
+        if op == EVENTUALLY:
+            if x.op in (TT, FF):  # F true holds exactly where a position is; F false never
+                return self.nend if x.op == TT else self.ff
+            if x.op == EVENTUALLY:
+                return x
+        elif op == ALWAYS:
+            if x.op in (TT, FF):
+                return self.tt if x.op == TT else self.end
+            if x.op == ALWAYS:
+                return x
+        elif op == NEXT and x.op == FF:
+            return self.ff
+        elif op == WNEXT and x.op == TT:
+            return self.tt
+        return self._make(op, x, None)
+
+    def binary(self, op: int, x: Term, y: Term) -> Term:
+        if op == UNTIL:
+            if y.op == FF or x.op == FF:
+                return self.and_((y, self.nend)) if x.op == FF else self.ff
+            if x.op == TT:
+                return self.unary(EVENTUALLY, y)
+        elif op == RELEASE:
+            if y.op == TT or x.op == TT:
+                return self.or_((y, self.end)) if x.op == TT else self.tt
+            if x.op == FF:
+                return self.unary(ALWAYS, y)
+        return self._make(op, x, y)
+
+    def modal(self, op: int, rho, body: Term) -> Term:
+        return self._make(op, rho, body)
+
+    def mark(self, op: int, x: Term) -> Term:
+        return self._make(op, x, None)
+
+    def regex(self, op: int, a, b=None):
+        return self._make(op, a, b)
+
+    # --------------------------------------------------------------------------- Boolean connectives
+    def and_(self, children) -> Term:
+        return self._junction(AND, children)
+
+    def or_(self, children) -> Term:
+        return self._junction(OR, children)
+
+    def _junction(self, op: int, children) -> Term:
+        unit, zero = (self.tt, self.ff) if op == AND else (self.ff, self.tt)
+        flat: dict[int, Term] = {}
+        for c in children:
+            if c is zero:
+                return zero
+            if c is unit:
+                continue
+            if c.op == op:
+                for g in c.a:
+                    flat[g.id] = g
+            else:
+                flat[c.id] = c
+        if not flat:
+            return unit
+        if len(flat) == 1:
+            return next(iter(flat.values()))
+        neg = self.neg
+        for c in flat.values():
+            if neg(c).id in flat:
+                return zero
+        kids = sorted(flat.values(), key=_by_id)
+        if len(kids) <= 24:
+            kids = self._subsume(op, kids)
+            if len(kids) == 1:
+                return kids[0]
+        return self._make(op, tuple(kids), None)
+
+    def _subsume(self, op: int, kids: list[Term]) -> list[Term]:
+        """Drop a child implied by another (``|``) or implying another (``&``)."""
+        implies = self.implies
+        removed: set[int] = set()
+        for c in kids:
+            for d in kids:
+                if d is c or d.id in removed:
+                    continue
+                if implies(c, d) if op == OR else implies(d, c):
+                    removed.add(c.id)
+                    break
+        return [c for c in kids if c.id not in removed] if removed else kids
+
+    def neg(self, t: Term) -> Term:
+        """The NNF dual of ``t`` (its negation)."""
+        n = self._neg.get(t)
+        if n is not None:
+            return n
+        op = t.op
+        if op == TT:
+            n = self.ff
+        elif op == FF:
+            n = self.tt
+        elif op == END:
+            n = self.nend
+        elif op == NEND:
+            n = self.end
+        elif op == LIT:
+            n = self.lit(t.a, not t.b)
+        elif op == LAST:
+            n = self._make(NLAST, None, None)
+        elif op == NLAST:
+            n = self._make(LAST, None, None)
+        elif op in (NEXT, WNEXT, EVENTUALLY, ALWAYS):
+            dual = {NEXT: WNEXT, WNEXT: NEXT, EVENTUALLY: ALWAYS, ALWAYS: EVENTUALLY}[op]
+            n = self._make(dual, self.neg(t.a), None)
+        elif op in (UNTIL, RELEASE):
+            n = self._make(RELEASE if op == UNTIL else UNTIL, self.neg(t.a), self.neg(t.b))
+        elif op in (AND, OR):
+            n = self._junction(OR if op == AND else AND, [self.neg(c) for c in t.a])
+        elif op in (DIA, BOX):
+            n = self._make(BOX if op == DIA else DIA, t.a, self.neg(t.b))
+        else:
+            raise AssertionError(f"no negation of term op {op}")
+        self._neg[t] = n
+        self._neg[n] = t
+        return n
+
+    # ------------------------------------------------------------------------------------- states
+    def _state(self, cubes: frozenset) -> State:
+        st = self._states.get(cubes)
+        if st is None:
+            st = self._states[cubes] = State(cubes, len(self._states))
+        return st
+
+    def state_of(self, t: Term) -> State:
+        """The state of one term: Boolean structure on top becomes cubes (if not too many)."""
+        st = self._state_of.get(t)
+        if st is not None:
+            return st
+        if t.op == TT:
+            st = self.true_state
+        elif t.op == FF:
+            st = self.false_state
+        elif t.op == OR:
+            st = self.false_state
+            for c in t.a:
+                st = self.state_or(st, self.state_of(c))
+        elif t.op == AND:
+            st = self.true_state
+            for c in t.a:
+                st = self.state_and(st, self.state_of(c))
+                if len(st.cubes) > MAX_CUBES:
+                    st = self._state(frozenset({frozenset({t})}))
+                    break
+        else:
+            st = self._state(frozenset({frozenset({t})}))
+        self._state_of[t] = st
+        return st
+
+    def state_or(self, x: State, y: State) -> State:
+        if x is y or not y.cubes:
+            return x
+        if not x.cubes:
+            return y
+        if x.id > y.id:
+            x, y = y, x
+        key = (x.id, y.id)
+        st = self._state_or.get(key)
+        if st is None:
+            st = self._state_or[key] = self._state(self._absorb(x.cubes | y.cubes))
+        return st
+
+    def state_and(self, x: State, y: State) -> State:
+        if x is y or y is self.true_state:
+            return x
+        if x is self.true_state:
+            return y
+        if not x.cubes or not y.cubes:
+            return self.false_state
+        if x.id > y.id:
+            x, y = y, x
+        key = (x.id, y.id)
+        st = self._state_and.get(key)
+        if st is None:
+            cubes = set()
+            for c in x.cubes:
+                for d in y.cubes:
+                    m = self._merge_cubes(c, d)
+                    if m is not None:
+                        cubes.add(m)
+            st = self._state_and[key] = self._state(self._absorb(frozenset(cubes)))
+        return st
+
+    def _merge_cubes(self, c: frozenset, d: frozenset) -> frozenset | None:
+        """The reduced conjunction of two reduced cubes, or None if it is false."""
+        if c <= d:
+            return d
+        if d <= c:
+            return c
+        only_c, only_d = c - d, d - c
+        neg, implies = self.neg, self.implies
+        for x in only_c:
+            if neg(x) in only_d:
+                return None
+        drop = set()
+        for x in only_c:
+            for y in only_d:
+                if y in drop:
+                    continue
+                if implies(y, x):
+                    drop.add(x)
+                    break
+                if implies(x, y):
+                    drop.add(y)
+        return (c | d) - drop if drop else c | d
+
+    def _absorb(self, cubes: frozenset) -> frozenset:
+        """Drop every cube that implies another (``C | D == D`` when ``C -> D``)."""
+        if len(cubes) <= 1:
+            return cubes
+        if len(cubes) > MAX_CUBES:
+            return frozenset(c for c in cubes if not any(d < c for d in cubes))
+        order = sorted(cubes, key=len)
+        kept: list[frozenset] = []
+        for i, c in enumerate(order):
+            # c is redundant if it implies a kept cube or a later cube that is not implied back
+            if any(self._cube_implies(c, d) for d in kept):
+                continue
+            if any(self._cube_implies(c, d) and not self._cube_implies(d, c) for d in order[i + 1 :]):
+                continue
+            kept.append(c)
+        return frozenset(kept)
+
+    def _cube_implies(self, c: frozenset, d: frozenset) -> bool:
+        if d <= c:
+            return True
+        implies = self.implies
+        return all(y in c or any(implies(x, y) for x in c) for y in d)
+
+    def show_state(self, st: State) -> str:
+        if not st.cubes:
+            return "false"
+        parts = []
+        for cube in sorted(st.cubes, key=lambda c: sorted(t.id for t in c)):
+            atoms = [self.show(t) for t in sorted(cube, key=_by_id)]
+            parts.append(" & ".join(atoms) if atoms else "true")
+        if len(parts) == 1:
+            return parts[0]
+        return " | ".join(f"({p})" if " & " in p else p for p in parts)
+
+    # ---------------------------------------------------------------------------------- implication
+    def implies(self, p: Term, q: Term) -> bool:
+        """Sound (incomplete) test that ``p`` implies ``q`` at every position, the end included."""
+        if p is q:
+            return True
+        if p.end and not q.end:
+            return False
+        return self._imp_ne(p, q)
+
+    def _imp_ne(self, p: Term, q: Term) -> bool:
+        """Sound test that ``p`` implies ``q`` at every position that is not the end."""
+        if p is q or p.op == FF or q.op == TT or p.op == END or q.op == NEND:
+            return True
+        key = (p.id, q.id)
+        r = self._imp.get(key)
+        if r is None:
+            self._imp[key] = False  # cycle guard (never needed for well-founded recursion)
+            r = self._imp_rules(p, q)
+            self._imp[key] = r
+        return r
+
+    def _imp_rules(self, p: Term, q: Term) -> bool:
+        imp = self._imp_ne
+        pop, qop = p.op, q.op
+        if qop == AND:
+            return all(imp(p, c) for c in q.a)
+        if pop == OR:
+            return all(imp(c, q) for c in p.a)
+        if pop == AND and any(imp(c, q) for c in p.a):
+            return True
+        if qop == OR and any(imp(p, c) for c in q.a):
+            return True
+        if qop == EVENTUALLY:
+            if imp(p, q.a):
+                return True
+            if pop in (EVENTUALLY, NEXT, ALWAYS):
+                return imp(p.a, q)
+            if pop == UNTIL:
+                return imp(p.b, q)
+        elif qop == UNTIL:
+            if imp(p, q.b):
+                return True
+            if pop == UNTIL and imp(p.a, q.a) and imp(p.b, q.b):
+                return True
+        elif qop == ALWAYS:
+            if pop == ALWAYS:
+                return imp(p.a, q.a)
+        elif qop == RELEASE:
+            if imp(p, q.a) and imp(p, q.b):
+                return True
+            if pop == RELEASE and imp(p.a, q.a) and imp(p.b, q.b):
+                return True
+            if pop == ALWAYS and imp(p.a, q.b):
+                return True
+        elif qop == NEXT:
+            return pop == NEXT and imp(p.a, q.a)
+        elif qop == WNEXT:
+            return pop in (NEXT, WNEXT) and imp(p.a, q.a)
+        elif qop == NLAST:
+            return pop == NEXT
+        if pop == ALWAYS:
+            return imp(p.a, q)
+        if pop == RELEASE:
+            return imp(p.b, q)
+        return False
+
+    # ---------------------------------------------------------------------------------- conversion
+    def from_formula(self, f: s.Formula) -> Term:
+        """The term of an NNF formula (``nnf`` it first)."""
+        memo: dict = {}
+        return self._from(f, memo)
+
+    def _from(self, f: s.Formula, memo: dict) -> Term:
+        t = memo.get(f)
+        if t is not None:
+            return t
+        op, args = f.op, f.args
+        if op == s.ATOM:
+            t = self.lit(self.var_of[f.name], True)
+        elif op == s.TRUE:
+            t = self.tt
+        elif op == s.FALSE:
+            t = self.ff
+        elif op == s.LAST:
+            t = self._make(LAST, None, None)
+        elif op == s.NOT:
+            (a,) = args
+            if a.op == s.ATOM:
+                t = self.lit(self.var_of[a.name], False)
+            elif a.op == s.LAST:
+                t = self._make(NLAST, None, None)
+            else:
+                raise AssertionError("not in NNF")
+        elif op == s.AND:
+            t = self.and_([self._from(a, memo) for a in args])
+        elif op == s.OR:
+            t = self.or_([self._from(a, memo) for a in args])
+        elif op in (s.NEXT, s.WEAK_NEXT, s.EVENTUALLY, s.ALWAYS):
+            code = {s.NEXT: NEXT, s.WEAK_NEXT: WNEXT, s.EVENTUALLY: EVENTUALLY, s.ALWAYS: ALWAYS}[op]
+            t = self.unary(code, self._from(args[0], memo))
+        elif op in (s.UNTIL, s.RELEASE):
+            t = self.binary(
+                UNTIL if op == s.UNTIL else RELEASE, self._from(args[0], memo), self._from(args[1], memo)
+            )
+        elif op in (s.DIAMOND, s.BOX):
+            t = self.modal(
+                DIA if op == s.DIAMOND else BOX, self._regex(args[0], memo), self._from(args[1], memo)
+            )
+        else:
+            raise AssertionError(f"not in NNF: {op}")
+        memo[f] = t
+        return t
+
+    def _regex(self, r: s.Regex, memo: dict):
+        op = r.op
+        if op == s.PROP:
+            return self.regex(RPROP, self._from(r.args[0], memo))
+        if op == s.TEST:
+            return self.regex(RTEST, self._from(r.args[0], memo))
+        if op == s.STAR:
+            return self.regex(RSTAR, self._regex(r.args[0], memo))
+        code = RSEQ if op == s.SEQ else RCHOICE
+        return self.regex(code, self._regex(r.args[0], memo), self._regex(r.args[1], memo))
+
+    # ------------------------------------------------------------------------------------- display
+    def show(self, t: Term) -> str:
+        """A readable rendering of a term (``end`` included), for state labels."""
+        op = t.op
+        if op == TT:
+            return "true"
+        if op == FF:
+            return "false"
+        if op == END:
+            return "end"
+        if op == NEND:
+            return "!end"
+        if op == LIT:
+            return self.atoms[t.a] if t.b else "!" + self.atoms[t.a]
+        if op == LAST:
+            return "last"
+        if op == NLAST:
+            return "!last"
+        if op in _NAMES:
+            return f"{_NAMES[op]}({self.show(t.a)})"
+        if op in (UNTIL, RELEASE):
+            return f"({self.show(t.a)} {'U' if op == UNTIL else 'R'} {self.show(t.b)})"
+        if op in (AND, OR):
+            sep = " & " if op == AND else " | "
+            return "(" + sep.join(self.show(c) for c in t.a) + ")"
+        if op in (DIA, BOX):
+            inner = self.show_regex(t.a)
+            return f"<{inner}>{self.show(t.b)}" if op == DIA else f"[{inner}]{self.show(t.b)}"
+        if op in (MARKF, MARKT):
+            return self.show(t.a)
+        raise AssertionError(op)
+
+    def show_regex(self, r) -> str:
+        op = r.op
+        if op == RPROP:
+            return self.show(r.a)
+        if op == RTEST:
+            return f"({self.show(r.a)})?"
+        if op == RSTAR:
+            return f"({self.show_regex(r.a)})*"
+        sep = " ; " if op == RSEQ else " + "
+        return f"({self.show_regex(r.a)}{sep}{self.show_regex(r.b)})"
+
+
+def _by_id(t: Term) -> int:
+    return t.id
+
+
+def _nullable_at_end(r) -> bool:
+    """Whether the regular expression relates the end position to itself (tests only, all true there)."""
+    op = r.op
+    if op == RPROP:
+        return False
+    if op == RTEST:
+        return r.a.end
+    if op == RSEQ:
+        return _nullable_at_end(r.a) and _nullable_at_end(r.b)
+    if op == RCHOICE:
+        return _nullable_at_end(r.a) or _nullable_at_end(r.b)
+    if op == RSTAR:
+        return True
+    raise AssertionError(op)
+
+
+def _end_truth(op: int, a, b) -> bool:
+    """The truth of a term at the end position (see :mod:`rbplatform.logic.semantics`)."""
+    if op in (TT, END, NLAST, WNEXT, ALWAYS, RELEASE):
+        return True
+    if op in (FF, NEND, LAST, NEXT, EVENTUALLY, UNTIL):
+        return False
+    if op == LIT:
+        return not b
+    if op == AND:
+        return all(c.end for c in a)
+    if op == OR:
+        return any(c.end for c in a)
+    if op == DIA:
+        return _nullable_at_end(a) and b.end
+    if op == BOX:
+        return (not _nullable_at_end(a)) or b.end
+    if op in (MARKF, MARKT):
+        return a.end
+    return False  # regular expressions: unused
