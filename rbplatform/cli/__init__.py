@@ -15,6 +15,8 @@ from rbplatform.errors import RbpError
 # subcommand -> module; a module is imported only when its command runs (start-up stays fast)
 COMMANDS: dict[str, str] = {
     "plugins": "rbplatform.cli.plugins_cmd",
+    "translate": "rbplatform.cli.translate",
+    "eval": "rbplatform.cli.eval",
 }
 
 

@@ -1,0 +1,89 @@
+"""``rbp translate``: English sentence -> LTLf formula with a translator plugin."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import TextIO
+
+from rbplatform import plugins
+from rbplatform.errors import RbpError
+from rbplatform.translate import Translation, Translator
+from rbplatform.vocabulary import Vocabulary
+
+HELP = "translate an English sentence (or '-' for one per line of standard input) into an LTLf formula"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("sentence", help="the sentence, or '-' to read one sentence per line from stdin")
+    parser.add_argument(
+        "--translator", default="cfg", help="a plugin of rbplatform.translators (default: cfg)"
+    )
+    parser.add_argument(
+        "--format",
+        choices=("text", "json"),
+        default=None,
+        help="text for people (default for one sentence) or one JSON object per line (default for '-')",
+    )
+    parser.add_argument(
+        "--vocabulary",
+        metavar="FILE",
+        help="JSON object mapping each proposition to its English name(s) (default: the BabyAI fluents)",
+    )
+
+
+def load_translator(name: str) -> Translator:
+    """An instance of the translator plugin ``name``."""
+    return plugins.load("translators", name)()
+
+
+def load_vocabulary(path: str | None) -> Vocabulary:
+    """The vocabulary in ``path``, or the BabyAI fluents plugin's when no file is given."""
+    if path is not None:
+        return Vocabulary.from_file(path)
+    return plugins.load("fluents", "babyai").vocabulary()
+
+
+def render_text(t: Translation) -> str:
+    lines = [f"formula: {t.formula}", f"atoms: {', '.join(t.atoms)}"]
+    if t.ambiguous:
+        lines.append(f"readings ({len(t.readings)}):")
+        lines += [f"  {r.score:.3f}  {r.formula}" for r in t.readings]
+    if t.derivation:
+        lines.append("derivation:")
+        lines += [f"  {line}" for line in t.derivation]
+    return "\n".join(lines)
+
+
+def translate_stream(translator: Translator, vocabulary: Vocabulary, lines: TextIO, out: TextIO) -> int:
+    """One JSON object per non-blank input line; a sentence that fails gives ``{"text", "error"}``."""
+    failed = 0
+    for raw in lines:
+        text = raw.rstrip("\n")
+        if not text.strip():
+            continue
+        try:
+            row = translator.translate(text, vocabulary).as_dict()
+        except RbpError as exc:
+            failed += 1
+            row = {"text": text, "error": str(exc)}
+        out.write(json.dumps(row, ensure_ascii=False) + "\n")
+        out.flush()
+    return failed
+
+
+def run(args: argparse.Namespace) -> int:
+    translator = load_translator(args.translator)
+    vocabulary = load_vocabulary(args.vocabulary)
+    if args.sentence == "-":
+        if args.format == "text":
+            raise RbpError("reading sentences from standard input writes JSON lines; drop --format text")
+        translate_stream(translator, vocabulary, sys.stdin, sys.stdout)
+        return 0
+    translation = translator.translate(args.sentence, vocabulary)
+    if args.format == "json":
+        print(json.dumps(translation.as_dict(), ensure_ascii=False))
+    else:
+        print(render_text(translation))
+    return 0
