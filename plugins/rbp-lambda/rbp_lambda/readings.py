@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections import deque
 from functools import lru_cache
 
+from rbplatform.errors import RbpError
+
 MAX_MERGE_ATOMS = 12
 
 
@@ -25,7 +27,7 @@ def equivalent(a: str, b: str) -> bool:
         return False  # too large to decide cheaply: keep both readings
     try:
         da, db = _dfa(a, atoms), _dfa(b, atoms)
-    except ImportError:  # TEMP until the logic core's compiler lands
+    except RbpError:  # e.g. over the compiler's state budget: keep both readings
         return False
     acc_a, acc_b = set(da.accepting), set(db.accepting)
     start = (da.initial, db.initial)

@@ -159,7 +159,7 @@ class LambdaTranslator:
             )
             derivation += [f"ground: {s}" for s in steps] + [f"formula: {key}"]
             derivation += [f"merged (same language): {m}" for m in merged]
-            readings.append(Reading(parse(key), round(score / total, 6), tuple(derivation)))
+            readings.append(Reading(parse(key), score / total, tuple(derivation)))
         return Translation(text, tuple(readings), self.name, {"analyses": len(analyses)})
 
 

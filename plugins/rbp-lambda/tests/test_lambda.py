@@ -8,6 +8,7 @@ from rbp_babyai.vocabulary import VOCABULARY
 from rbp_lambda import LambdaTranslator
 from rbp_lambda.categories import parse_category, semantic_type
 from rbp_lambda.lexicon import LexiconError, default_lexicon, load_lexicon
+from rbp_lambda.readings import equivalent
 from rbp_lambda.terms import TASK, App, Const, E, Lam, T, Var, arrow, normalize
 from rbp_lambda.termsyntax import parse_term
 from rbplatform import plugins
@@ -202,3 +203,43 @@ def test_registered_as_a_plugin():
     translator = plugins.load("translators", "lambda")()
     assert translator.name == "lambda"
     assert translator.translate("go to the ball", VOCABULARY).as_dict()["formula"] == "F at_ball"
+
+
+# --- ambiguity kept, equivalent readings merged ----------------------------------------------------------
+
+
+def test_language_equivalent_readings_are_merged(lam):
+    # both bracketings of the concurrent "and"s mean the same; only the sequential mixtures differ
+    t = lam.translate("go to the ball and go to the box and go to the key", VOCABULARY)
+    formulas = [r.formula for r in t.readings]
+    assert len(set(formulas)) == len(formulas)
+    assert equivalent(str(formulas[0]), "F at_ball & F at_box & F at_key")
+    assert not any(equivalent(str(f), str(g)) for i, f in enumerate(formulas) for g in formulas[:i])
+    assert any(line.startswith("merged (same language): ") for line in t.derivation)
+    assert sum(r.score for r in t.readings) == pytest.approx(1.0)
+    assert t.extra["analyses"] > len(t.readings)
+
+
+def test_derivation_shows_lexicon_beta_steps_and_grounding(lam):
+    d = lam.translate("go to a box and immediately open it", VOCABULARY).derivation
+    assert d[0] == "lexicon: 'go to' ⊢ P[a]/NP : λx.at(x)"
+    assert any("→β" in line for line in d)
+    assert "ground: it (word 8) ↦ box (word 4)" in d
+    assert "ground: opened(box) ↦ opened_box" in d
+    assert d[-1] == "formula: F(at_box & X opened_box)"
+
+
+# --- the evaluation harness: every BabyAI level ------------------------------------------------------------
+
+
+def test_every_babyai_level_translates_with_the_verifiers_meaning(lam):
+    from rbp_babyai.dataset import babyai_levels, build
+    from rbplatform.evaluation import Example, evaluate
+
+    levels = babyai_levels()
+    rows = build(levels, seeds=3)
+    examples = [Example(r["nl"], r["ltl"], r["category"], i + 1) for i, r in enumerate(rows)]
+    for vocabulary in (VOCABULARY, None):  # the BabyAI fluents, and the gold atoms named by their words
+        report = evaluate(lam, examples, vocabulary)
+        assert report.accuracy == 1.0, report.render()
+    assert {ex.category for ex in examples} == set(levels)
