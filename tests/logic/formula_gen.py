@@ -68,7 +68,7 @@ def random_formula(rng: random.Random, atoms: Sequence[str], size: int) -> Tree:
         if roll < 0.06:
             return (rng.choice(CONSTANTS),)
         return ap(rng.choice(atoms))
-    if size == 1 or rng.random() < 0.4:
+    if size == 1 or rng.random() < 0.3:
         return (rng.choice(UNARY), random_formula(rng, atoms, size - 1))
     left = rng.randint(0, size - 1)
     return (rng.choice(BINARY), random_formula(rng, atoms, left), random_formula(rng, atoms, size - 1 - left))
@@ -81,8 +81,30 @@ def random_formulas(seed: int, count: int, max_atoms: int = 5, max_size: int = 8
     formulas = []
     for _ in range(count):
         atoms = pool[: rng.randint(1, max_atoms)]
-        formulas.append(random_formula(rng, atoms, rng.randint(1, max_size)))
+        tree = random_formula(rng, atoms, rng.randint(max(1, len(atoms) - 1), max_size))
+        formulas.append(_spread_atoms(tree, atoms, rng))
     return formulas
+
+
+def _spread_atoms(tree: Tree, atoms: Sequence[str], rng: random.Random) -> Tree:
+    """Relabel the atom leaves so that as many distinct atoms as there are leaves occur."""
+    leaves = sum(1 for t in _walk(tree) if t[0] == "ap")
+    labels = list(atoms[:leaves]) + [rng.choice(atoms) for _ in range(leaves - len(atoms))]
+    rng.shuffle(labels)
+    return _relabel(tree, iter(labels))
+
+
+def _walk(tree: Tree):
+    yield tree
+    if tree[0] != "ap":
+        for child in tree[1:]:
+            yield from _walk(child)
+
+
+def _relabel(tree: Tree, labels) -> Tree:
+    if tree[0] == "ap":
+        return ap(next(labels))
+    return (tree[0], *(_relabel(child, labels) for child in tree[1:]))
 
 
 # ---------------------------------------------------------------------------------------------------
