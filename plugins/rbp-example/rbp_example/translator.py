@@ -8,7 +8,7 @@ from rbplatform.logic import parse
 from rbplatform.translate import Reading, Translation, TranslationError
 from rbplatform.vocabulary import Vocabulary
 
-VERBS = re.compile(r"^(?:visit|reach|go to|get to)\s+(?:the\s+)?", re.IGNORECASE)
+VERBS = re.compile(r"^(?:(?:visit|reach|go to|get to)\s+)?(?:the\s+)?", re.IGNORECASE)
 
 
 class SequenceTranslator:

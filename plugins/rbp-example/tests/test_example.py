@@ -55,4 +55,4 @@ def test_sequence_translator() -> None:
     assert translation.atoms == ["at_blue", "at_red"]
     with pytest.raises(TranslationError) as err:
         translator.translate("visit the red cell, then the moon", vocabulary)
-    assert err.value.word == "the moon"
+    assert err.value.word == "moon"
