@@ -111,6 +111,31 @@ def show(f: Formula, top: bool = True) -> str:
     return text if top else f"({text})"
 
 
+def to_logic(f: Formula):
+    """The logic core's hash-consed :class:`rbplatform.logic.Formula` for ``f`` (no re-parsing)."""
+    from rbplatform.logic import syntax as lx
+
+    op = f[0]
+    if op == "atom":
+        return lx.atom(f[1])
+    if op in ("true", "false"):
+        return lx.true if op == "true" else lx.false
+    args = [to_logic(a) for a in f[1:]]
+    return _LOGIC[op](lx)(*args)
+
+
+_LOGIC = {
+    "not": lambda lx: lx.Not,
+    "and": lambda lx: lx.And,
+    "or": lambda lx: lx.Or,
+    "implies": lambda lx: lx.Implies,
+    "F": lambda lx: lx.F,
+    "G": lambda lx: lx.G,
+    "X": lambda lx: lx.X,
+    "U": lambda lx: lx.U,
+}
+
+
 def atoms_of(f: Formula) -> set[str]:
     if f[0] == "atom":
         return {f[1]}

@@ -4,25 +4,36 @@ from __future__ import annotations
 
 from collections import deque
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 from rbplatform.errors import RbpError
+
+if TYPE_CHECKING:
+    from rbplatform.logic import Formula
 
 MAX_MERGE_ATOMS = 12
 
 
 @lru_cache(maxsize=4096)
-def _dfa(text: str, atoms: tuple[str, ...]):
-    from rbplatform.logic import compile_dfa, parse
+def _dfa(formula: Formula, atoms: tuple[str, ...]):
+    from rbplatform.logic import compile_dfa
 
-    return compile_dfa(parse(text), atoms=list(atoms))
+    return compile_dfa(formula, atoms=list(atoms))
+
+
+def _formula(f: Formula | str) -> Formula:
+    from rbplatform.logic import parse
+
+    return parse(f) if isinstance(f, str) else f
 
 
 @lru_cache(maxsize=4096)
-def equivalent(a: str, b: str) -> bool:
-    """Whether formulas ``a`` and ``b`` (logic-core syntax) accept the same non-empty finite traces."""
-    from rbplatform.logic import parse
-
-    atoms = tuple(sorted(parse(a).atoms | parse(b).atoms))
+def equivalent(a: Formula | str, b: Formula | str) -> bool:
+    """Whether formulas ``a`` and ``b`` accept the same non-empty finite traces."""
+    a, b = _formula(a), _formula(b)
+    if a is b:
+        return True
+    atoms = tuple(sorted(a.atoms | b.atoms))
     if len(atoms) > MAX_MERGE_ATOMS:
         return False  # too large to decide cheaply: keep both readings
     try:
@@ -45,7 +56,7 @@ def equivalent(a: str, b: str) -> bool:
     return True
 
 
-def merge(scored: list[tuple[str, float]]) -> list[tuple[str, float, list[str]]]:
+def merge(scored: list[tuple[Formula, float]]) -> list[tuple[Formula, float, list[Formula]]]:
     """Group ``(formula, score)`` pairs into language-equivalence classes scored by their best, best first.
 
     Each class is represented by its best-scored formula and lists the other formulas it absorbed.
@@ -53,8 +64,8 @@ def merge(scored: list[tuple[str, float]]) -> list[tuple[str, float, list[str]]]
     classes: list[tuple[str, float, list[str]]] = []
     for text, score in sorted(scored, key=lambda p: -p[1]):
         for i, (rep, total, merged) in enumerate(classes):
-            if rep == text or equivalent(rep, text):
-                classes[i] = (rep, max(total, score), merged if rep == text else [*merged, text])
+            if rep is text or equivalent(rep, text):
+                classes[i] = (rep, max(total, score), merged if rep is text else [*merged, text])
                 break
         else:
             classes.append((text, score, []))

@@ -131,21 +131,50 @@ def free_vars(term: Term) -> frozenset[str]:
 _fresh = itertools.count()
 
 
-def substitute(term: Term, name: str, value: Term) -> Term:
+def substitute(term: Term, name: str, value: Term, value_free: frozenset[str] | None = None) -> Term:
     """``term[name := value]``, renaming bound variables that would capture a free variable of ``value``."""
+    if value_free is None:
+        value_free = free_vars(value)
     if isinstance(term, Var):
         return value if term.name == name else term
     if isinstance(term, Const):
         return term
     if isinstance(term, App):
-        return App(substitute(term.fn, name, value), substitute(term.arg, name, value))
+        return App(
+            substitute(term.fn, name, value, value_free), substitute(term.arg, name, value, value_free)
+        )
     if term.var == name:
         return term
-    if term.var in free_vars(value) and name in free_vars(term.body):
+    if term.var in value_free and name in free_vars(term.body):
         fresh = f"{term.var.rstrip('0123456789')}{next(_fresh)}"
-        body = substitute(term.body, term.var, Var(fresh))
-        return Lam(fresh, term.type, substitute(body, name, value))
-    return Lam(term.var, term.type, substitute(term.body, name, value))
+        body = substitute(term.body, term.var, Var(fresh), frozenset((fresh,)))
+        return Lam(fresh, term.type, substitute(body, name, value, value_free))
+    body = substitute(term.body, name, value, value_free)
+    return term if body is term.body else Lam(term.var, term.type, body)
+
+
+def _whnf(term: Term) -> Term:
+    while isinstance(term, App):
+        fn = _whnf(term.fn)
+        if not isinstance(fn, Lam):
+            return term if fn is term.fn else App(fn, term.arg)
+        term = substitute(fn.body, fn.var, term.arg)
+    return term
+
+
+def _nf(term: Term) -> Term:
+    """The normal form by normal-order evaluation, without recording steps (the fast path).
+
+    Subterms that are already normal come back as the same objects, so nothing is rebuilt needlessly.
+    """
+    term = _whnf(term)
+    if isinstance(term, Lam):
+        body = _nf(term.body)
+        return term if body is term.body else Lam(term.var, term.type, body)
+    if isinstance(term, App):
+        fn, arg = _nf(term.fn), _nf(term.arg)
+        return term if fn is term.fn and arg is term.arg else App(fn, arg)
+    return term
 
 
 def _step(term: Term) -> Term | None:
@@ -166,6 +195,8 @@ def _step(term: Term) -> Term | None:
 
 def normalize(term: Term, record: Callable[[str], None] | None = None, limit: int = 10_000) -> Term:
     """The β-normal form (normal order); ``record`` receives ``"before →β after"`` for every step."""
+    if record is None:
+        return _nf(term)
     for _ in range(limit):
         reduced = _step(term)
         if reduced is None:

@@ -20,6 +20,7 @@ from rbp_lambda.ground import PLACE_PREFIX, Grounder, GroundingError
 from rbp_lambda.lexicon import Entry, Lexicon, default_lexicon, lexicon_from_file, tokenize
 from rbp_lambda.readings import merge
 from rbp_lambda.terms import App, Const, E, T, normalize
+from rbplatform.logic import Formula
 from rbplatform.translate import Reading, Translation, TranslationError
 from rbplatform.vocabulary import Vocabulary
 
@@ -121,8 +122,6 @@ class LambdaTranslator:
         )
 
     def translate(self, text: str, vocabulary: Vocabulary) -> Translation:
-        from rbplatform.logic import parse
-
         lexicon = self.domain_lexicon(vocabulary)
         sent = self._sentence(text, lexicon)
         if not sent.words:
@@ -131,16 +130,18 @@ class LambdaTranslator:
         analyses = chart.complete(SENTENCE)
         if not analyses:
             raise self._parse_failure(sent, chart, lexicon)
-        grounded: dict[str, tuple[float, Item, list[str]]] = {}
+        grounded: dict[Formula, tuple[float, Item, list[str]]] = {}
         errors: list[GroundingError] = []
-        for item in analyses:
+        for item in analyses:  # best first: stop once the rest cannot make the cut
+            if grounded and item.score < self.min_ratio * max(v[0] for v in grounded.values()):
+                break
             grounder = Grounder(lexicon, vocabulary, sent.words)
             try:
                 formula = grounder.ground(normalize(App(item.term, TRUE)))
             except GroundingError as exc:
                 errors.append(exc)
                 continue
-            key = fm.show(formula)
+            key = fm.to_logic(formula)
             if key not in grounded or grounded[key][0] < item.score:  # a meaning scores as its best analysis
                 grounded[key] = (item.score, item, grounder.steps)
         if not grounded:
@@ -159,7 +160,7 @@ class LambdaTranslator:
             )
             derivation += [f"ground: {s}" for s in steps] + [f"formula: {key}"]
             derivation += [f"merged (same language): {m}" for m in merged]
-            readings.append(Reading(parse(key), score / total, tuple(derivation)))
+            readings.append(Reading(key, score / total, tuple(derivation)))
         return Translation(text, tuple(readings), self.name, {"analyses": len(analyses)})
 
 

@@ -226,7 +226,7 @@ def test_derivation_shows_lexicon_beta_steps_and_grounding(lam):
     assert any("→β" in line for line in d)
     assert "ground: it (word 8) ↦ box (word 4)" in d
     assert "ground: opened(box) ↦ opened_box" in d
-    assert d[-1] == "formula: F(at_box & X opened_box)"
+    assert d[-1] == f"formula: {parse('F(at_box & X opened_box)')}"
 
 
 # --- the evaluation harness: every BabyAI level ------------------------------------------------------------
