@@ -40,6 +40,7 @@ from rbplatform import plugins
 from rbplatform.errors import RbpError
 
 if TYPE_CHECKING:
+    from rbplatform.bolt_tables import BoltTables
     from rbplatform.fluents import FluentExtractor
     from rbplatform.logic import DFA, Formula
     from rbplatform.translate import Translation
@@ -337,6 +338,9 @@ class MultiBolt:
         return FluentFactory(tuple((p, tuple(a)) for p, a in groups.items()), self.atoms)
 
     def tables(self) -> BoltTables:
+        """The stacked tensors that step every rule of every bolt at once."""
+        from rbplatform.bolt_tables import BoltTables
+
         return BoltTables(self)
 
 
@@ -391,162 +395,6 @@ class _ConcatExtractor:
 
     def step(self, env: Any, action: Any) -> np.ndarray:
         return np.concatenate([p.step(env, action) for p in self.parts])[self._order]
-
-
-# ----------------------------------------------------------------------------------------------------
-# The batched tensors
-
-
-# columns of the per-(rule, state, valuation) table, gathered once per step
-_C_STATE, _C_STEP, _C_END_DONE, _C_END_TERM, _C_ACC, _C_DEAD, _C_STOP = range(7)
-
-
-def _rule_columns(auto: RuleAutomaton, bolt: Bolt, reward: float, stride: int) -> np.ndarray:
-    """``[S * 2**k, 7]``: for every (state, valuation), what the transition contributes to its bolt."""
-    table = auto.table
-    acc2 = auto.accepting[table]
-    dead = auto.dead()
-    dead1, dead2 = np.broadcast_to(dead[:, None], table.shape), dead[table]
-    dist = auto.distance()
-    enters_dead = ~dead1 & dead2
-    base = bolt._automaton_mode
-    step = np.zeros(table.shape)
-    end_done = np.zeros(table.shape)
-    end_term = np.zeros(table.shape)
-    if base == "every_step":
-        step += reward * acc2
-    elif base == "on_accept":
-        step += reward * (auto.paid[table] & ~auto.paid[:, None])
-    elif base == "terminal":
-        end_done += reward * acc2
-    elif base == "progress":
-        live = ~dead1 & ~dead2
-        d1 = np.where(live, np.broadcast_to(dist[:, None], table.shape), 0.0)
-        d2 = np.where(live, dist[table], 0.0)
-        step += reward * (d1 - d2) / max(dist[auto.initial] if np.isfinite(dist[auto.initial]) else 1.0, 1.0)
-    if bolt.mode == "shaping":
-        finite = dist[np.isfinite(dist)]
-        horizon = (finite.max() if finite.size else 0.0) + 1.0
-        phi = np.where(np.isinf(dist), 0.0, reward * (1.0 - np.minimum(dist, horizon) / horizon))
-        step += bolt.gamma * phi[table] - phi[:, None]
-        end_term -= bolt.gamma * phi[table]  # Φ = 0 after termination
-    step += bolt.violation * enters_dead
-    stop = enters_dead & bolt.terminate_on_violation
-    columns = [table * stride, step, end_done, end_term, acc2, dead2, stop]
-    return np.stack([np.asarray(c, dtype=np.float64) for c in columns], axis=-1).reshape(-1, 7)
-
-
-@dataclass
-class BoltStep:
-    """What one batched step of every automaton produced (leading dims are the batch)."""
-
-    state: torch.Tensor  # int64 [..., n_bolts]
-    reward: torch.Tensor  # float64 [..., n_bolts]
-    satisfied: torch.Tensor  # bool [..., n_bolts]
-    violated: torch.Tensor  # bool [..., n_bolts]
-    stop: torch.Tensor  # bool [..., 1]: a bolt ended the episode (terminate_on_violation)
-
-
-class BoltTables(torch.nn.Module):
-    """Every rule of every bolt stacked into flat tensors, stepped with one gather and one matmul.
-
-    Per rule r with k_r atoms and S_r states the flat table holds ``S_r * 2**k_r`` rows of seven columns
-    (its contribution to the bolt state, the step reward, the reward if the episode ends, the correction if
-    it terminates, accepting, dead, stop). A step packs each rule's valuation with one matmul of the fluents,
-    gathers the rows of all rules at once and sums them per bolt with a second matmul.
-    """
-
-    def __init__(self, multibolt: MultiBolt):
-        super().__init__()
-        self.multibolt = multibolt
-        atom_index = {a: i for i, a in enumerate(multibolt.atoms)}
-        pack, radix, stride, width, offset, owner, columns = [], [], [], [], [], [], []
-        row = 0
-        for b, bolt in enumerate(multibolt.bolts):
-            weight = 1
-            for auto, rule in zip(bolt.automata, bolt.rules, strict=True):
-                bits = np.zeros(len(atom_index))
-                for j, atom in enumerate(auto.atoms):
-                    bits[atom_index[atom]] = 2.0**j
-                pack.append(bits)
-                radix.append(auto.num_states)
-                stride.append(weight)
-                width.append(auto.table.shape[1])
-                offset.append(row)
-                owner.append(b)
-                columns.append(_rule_columns(auto, bolt, rule.reward, weight))
-                row += auto.table.size
-                weight *= auto.num_states
-        n_rules, n_bolts = len(radix), len(multibolt)
-        member = np.zeros((n_rules, n_bolts))
-        member[np.arange(n_rules), owner] = 1.0
-        f64, i64 = torch.float64, torch.int64
-        self.register_buffer("pack", torch.tensor(np.stack(pack, axis=1), dtype=f64).reshape(-1, n_rules))
-        self.register_buffer("radix", torch.tensor(radix, dtype=i64))
-        self.register_buffer("stride", torch.tensor(stride, dtype=i64))
-        self.register_buffer("width", torch.tensor(width, dtype=i64))
-        self.register_buffer("offset", torch.tensor(offset, dtype=i64))
-        self.register_buffer("owner", torch.tensor(owner, dtype=i64))
-        self.register_buffer("columns", torch.tensor(np.concatenate(columns), dtype=f64))
-        self.register_buffer("member", torch.tensor(member, dtype=f64))
-        self.register_buffer("rules_per_bolt", torch.tensor(member.sum(0), dtype=f64))
-        self.register_buffer("initial", torch.tensor([b.initial for b in multibolt.bolts], dtype=i64))
-        sizes = [b.num_states for b in multibolt.bolts]
-        self.register_buffer("onehot_offset", torch.tensor(np.cumsum([0, *sizes[:-1]]), dtype=i64))
-        self.onehot_size = int(sum(sizes))
-        self.can_stop = any(b.terminate_on_violation for b in multibolt.bolts)
-        acc0 = [all(a.accepting[a.initial] for a in b.automata) for b in multibolt.bolts]
-        dead0 = [any(a.dead()[a.initial] for a in b.automata) for b in multibolt.bolts]
-        self.register_buffer("initial_satisfied", torch.tensor(acc0, dtype=torch.bool))
-        self.register_buffer("initial_violated", torch.tensor(dead0, dtype=torch.bool))
-
-    @property
-    def num_atoms(self) -> int:
-        return len(self.multibolt.atoms)
-
-    def rule_states(self, state: torch.Tensor) -> torch.Tensor:
-        """``[..., n_bolts]`` bolt states -> ``[..., n_rules]`` rule states."""
-        return state[..., self.owner].div(self.stride, rounding_mode="floor").remainder(self.radix)
-
-    def step(
-        self,
-        state: torch.Tensor,
-        fluents: torch.Tensor,
-        done: torch.Tensor | None = None,
-        terminated: torch.Tensor | None = None,
-    ) -> BoltStep:
-        """Advance every automaton of every env by one transition.
-
-        ``state`` int64 ``[..., n_bolts]``, ``fluents`` bool ``[..., n_atoms]`` (after the action), ``done`` /
-        ``terminated`` bool ``[..., 1]`` as the environment reported them (a bolt may add termination).
-        """
-        valuation = (fluents.to(torch.float64) @ self.pack).long()
-        rows = self.rule_states(state) * self.width + self.offset + valuation
-        gathered = self.columns[rows]  # [..., n_rules, 7]
-        per_bolt = gathered.transpose(-1, -2) @ self.member  # [..., 7, n_bolts]
-        stop = (per_bolt[..., _C_STOP, :] > 0).any(-1, keepdim=True)
-        if done is None:
-            done = torch.zeros_like(stop)
-        if terminated is None:
-            terminated = done
-        done, terminated = done | stop, terminated | stop
-        reward = (
-            per_bolt[..., _C_STEP, :]
-            + per_bolt[..., _C_END_DONE, :] * done
-            + per_bolt[..., _C_END_TERM, :] * terminated
-        )
-        return BoltStep(
-            state=per_bolt[..., _C_STATE, :].round().long(),
-            reward=reward,
-            satisfied=per_bolt[..., _C_ACC, :] == self.rules_per_bolt,
-            violated=per_bolt[..., _C_DEAD, :] > 0,
-            stop=stop,
-        )
-
-    def onehot(self, state: torch.Tensor) -> torch.Tensor:
-        """The bolts' one-hots concatenated: float ``[..., sum of the bolts' state counts]``."""
-        out = torch.zeros((*state.shape[:-1], self.onehot_size), device=state.device)
-        return out.scatter_(-1, state + self.onehot_offset, 1.0)
 
 
 @dataclass

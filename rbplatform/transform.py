@@ -24,7 +24,7 @@ from collections.abc import Iterable
 from typing import Any
 
 import torch
-from tensordict import TensorDictBase
+from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Binary, Bounded, Composite, Unbounded
 from torchrl.envs import EnvBase, Transform, TransformedEnv
 
@@ -37,6 +37,18 @@ REWARD_KEY = "bolt_reward"
 SATISFIED_KEY = "bolt_satisfied"
 VIOLATED_KEY = "bolt_violated"
 OUT_KEYS = (STATE_KEY, ONEHOT_KEY, REWARD_KEY, SATISFIED_KEY, VIOLATED_KEY)
+
+
+def _put(td: TensorDictBase, key: str, value: torch.Tensor) -> None:
+    """``td.set`` without re-validating a value whose batch shape and device we built to match.
+
+    torchrl writes its own step outputs the same way (``_set_str(..., validated=True)``); the per-key
+    validation of ``set`` would otherwise cost more than stepping the automata.
+    """
+    if type(td) is TensorDict and (td.device is None or td.device == value.device):
+        td._set_str(key, value, inplace=False, validated=True)
+    else:
+        td.set(key, value)
 
 
 class BoltTransform(Transform):
@@ -65,25 +77,17 @@ class BoltTransform(Transform):
     def num_bolts(self) -> int:
         return len(self.multibolt)
 
+    @property
+    def _reward_dtype(self) -> torch.dtype:
+        parent = self.parent
+        return parent.full_reward_spec["reward"].dtype if parent is not None else torch.float32
+
     # -- running ---------------------------------------------------------------------------------------------
 
-    def _write(
-        self,
-        td: TensorDictBase,
-        state: torch.Tensor,
-        reward: torch.Tensor,
-        satisfied: torch.Tensor,
-        violated: torch.Tensor,
-    ) -> None:
-        td.set(STATE_KEY, state)
-        td.set(ONEHOT_KEY, self.tables.onehot(state))
-        td.set(REWARD_KEY, reward)
-        td.set(SATISFIED_KEY, satisfied)
-        td.set(VIOLATED_KEY, violated)
-
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
-        fluents = next_tensordict.get(self.fluents_key) if self.keep_fluents else None
-        if fluents is None:
+        if self.keep_fluents:
+            fluents = next_tensordict.get(self.fluents_key, None)
+        else:
             fluents = next_tensordict.pop(self.fluents_key, None)
         if fluents is None:
             raise BoltError(
@@ -95,14 +99,17 @@ class BoltTransform(Transform):
             state = self.tables.initial.expand(*fluents.shape[:-1], self.num_bolts)
         done = next_tensordict.get("done")
         terminated = next_tensordict.get("terminated", done)
-        out = self.tables.step(state, fluents, done, terminated)
+        reward = next_tensordict.get("reward")
+        out = self.tables.step(state, fluents, done, terminated, reward.dtype)
         if self.tables.can_stop:
             next_tensordict.set("done", done | out.stop)
             next_tensordict.set("terminated", terminated | out.stop)
-        reward = next_tensordict.get("reward")
-        bolt_reward = out.reward.to(reward.dtype)
-        next_tensordict.set("reward", reward + bolt_reward.sum(-1, keepdim=True))
-        self._write(next_tensordict, out.state, bolt_reward, out.satisfied, out.violated)
+        _put(next_tensordict, "reward", reward + out.total)
+        _put(next_tensordict, STATE_KEY, out.state)
+        _put(next_tensordict, ONEHOT_KEY, out.onehot)
+        _put(next_tensordict, REWARD_KEY, out.reward)
+        _put(next_tensordict, SATISFIED_KEY, out.satisfied)
+        _put(next_tensordict, VIOLATED_KEY, out.violated)
         return next_tensordict
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
@@ -112,13 +119,14 @@ class BoltTransform(Transform):
             tensordict_reset.pop(self.fluents_key, None)
         shape = (*tensordict_reset.batch_size, self.num_bolts)
         t = self.tables
-        self._write(
-            tensordict_reset,
-            t.initial.expand(shape).clone(),
-            torch.zeros(shape, device=t.initial.device),
-            t.initial_satisfied.expand(shape).clone(),
-            t.initial_violated.expand(shape).clone(),
-        )
+        state = t.initial.expand(shape).clone()
+        reward = tensordict_reset.get("reward", None)  # envs rarely write one at reset
+        dtype = reward.dtype if reward is not None else self._reward_dtype
+        tensordict_reset.set(STATE_KEY, state)
+        tensordict_reset.set(ONEHOT_KEY, t.onehot(state))
+        tensordict_reset.set(REWARD_KEY, torch.zeros(shape, dtype=dtype, device=state.device))
+        tensordict_reset.set(SATISFIED_KEY, t.initial_satisfied.expand(shape).clone())
+        tensordict_reset.set(VIOLATED_KEY, t.initial_violated.expand(shape).clone())
         return tensordict_reset
 
     def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
@@ -156,9 +164,7 @@ class BoltTransform(Transform):
         observation_spec[ONEHOT_KEY] = Bounded(
             low=0.0, high=1.0, shape=(*batch, self.tables.onehot_size), dtype=torch.float32, device=device
         )
-        reward_spec = self.parent.full_reward_spec["reward"] if self.parent is not None else None
-        dtype = reward_spec.dtype if reward_spec is not None else torch.float32
-        observation_spec[REWARD_KEY] = Unbounded(shape=shape, dtype=dtype, device=device)
+        observation_spec[REWARD_KEY] = Unbounded(shape=shape, dtype=self._reward_dtype, device=device)
         observation_spec[SATISFIED_KEY] = Binary(n=n, shape=shape, dtype=torch.bool, device=device)
         observation_spec[VIOLATED_KEY] = Binary(n=n, shape=shape, dtype=torch.bool, device=device)
         return observation_spec

@@ -1,0 +1,246 @@
+"""Every rule of every bolt stacked into flat tables, stepped for a whole batch with one gather.
+
+Layout. Rules are laid out in *slots*, ``R`` per bolt (bolts with fewer rules get empty slots). Rule r with
+``S`` states and ``k`` atoms owns ``S * 2**k * 3`` consecutive rows of :attr:`BoltTables.columns`, one per
+(state q, valuation v, episode end e) with e = 0 running, 1 truncated, 2 terminated; the row holds what that
+transition contributes to its bolt:
+
+    [q' * stride (the rule's digit of the bolt state), reward, 1 - accepting(q'), dead(q'), stop]
+
+A step is then: look up each slot's row base from the bolt states (a decode table), add the valuations
+(one matmul of the fluents) and the end code, gather the rows of all slots at once and sum them per bolt
+with a second matmul. Everything a reward mode needs — shaping potentials, terminal rewards, the violation
+penalty, termination — was folded into the rows when the tables were built.
+
+On CPU the same arrays are stepped through numpy (a few microseconds for a batch of 16, which keeps the
+transform within its overhead budget); on other devices through the torch buffers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from rbplatform.bolts import Bolt, MultiBolt, RuleAutomaton
+
+N_COLUMNS = 5
+_STATE, _REWARD, _REJECTING, _DEAD, _STOP = range(N_COLUMNS)
+ENDS = 3  # running, truncated, terminated
+NUMPY_FLOATS = {torch.float16: np.float16, torch.float32: np.float32, torch.float64: np.float64}
+EYE_MAX = 512  # up to this many states a one-hot is a row lookup
+
+
+def rule_rows(auto: RuleAutomaton, bolt: Bolt, reward: float, stride: int) -> np.ndarray:
+    """``[S * 2**k * 3, 5]``: the rows of one rule, indexed ``(q * 2**k + v) * 3 + e``."""
+    table = auto.table
+    shape = table.shape
+    acc2 = auto.accepting[table]
+    dist = auto.distance()
+    dead = np.isinf(dist)
+    dead1, dead2 = np.broadcast_to(dead[:, None], shape), dead[table]
+    enters_dead = ~dead1 & dead2
+    stop = enters_dead & bolt.terminate_on_violation
+
+    step = np.zeros(shape)  # paid on every transition
+    if_done = np.zeros(shape)  # paid when the episode ends on this transition
+    if_terminated = np.zeros(shape)  # paid when it terminates (not truncated) on it
+    base = bolt.shaping_base if bolt.mode == "shaping" else bolt.mode
+    if base == "every_step":
+        step += reward * acc2
+    elif base == "on_accept":
+        step += reward * (auto.paid[table] & ~auto.paid[:, None])
+    elif base == "terminal":
+        if_done += reward * acc2
+    elif base == "progress":
+        d0 = dist[auto.initial]
+        scale = max(d0 if np.isfinite(d0) else 1.0, 1.0)
+        live = ~dead1 & ~dead2
+        d1 = np.where(live, np.broadcast_to(dist[:, None], shape), 0.0)
+        d2 = np.where(live, dist[table], 0.0)
+        step += reward * (d1 - d2) / scale
+    if bolt.mode == "shaping":
+        phi = potential(dist, reward)
+        step += bolt.gamma * phi[table] - phi[:, None]
+        if_terminated -= bolt.gamma * phi[table]  # Φ = 0 once the episode has terminated
+    step += bolt.violation * enters_dead
+
+    rows = np.zeros((*shape, ENDS, N_COLUMNS))
+    for end in range(ENDS):
+        rows[:, :, end, _REWARD] = step + if_done * (end >= 1) + if_terminated * (end == 2)
+    rows[..., _STATE] = (table * stride)[..., None]
+    rows[..., _REJECTING] = (~acc2)[..., None]
+    rows[..., _DEAD] = dead2[..., None]
+    rows[..., _STOP] = stop[..., None]
+    return rows.reshape(-1, N_COLUMNS)
+
+
+def potential(dist: np.ndarray, reward: float) -> np.ndarray:
+    """Φ(q) = r·(1 − d(q)/D), D one more than the largest finite distance; 0 in dead states."""
+    finite = dist[np.isfinite(dist)]
+    horizon = (finite.max() if finite.size else 0.0) + 1.0
+    return np.where(np.isinf(dist), 0.0, reward * (1.0 - np.minimum(dist, horizon) / horizon))
+
+
+@dataclass
+class BoltStep:
+    """One batched step of every automaton (leading dims are the batch)."""
+
+    state: torch.Tensor  # int64 [..., n_bolts]
+    onehot: torch.Tensor  # float32 [..., sum of the bolts' state counts]
+    reward: torch.Tensor  # [..., n_bolts]
+    total: torch.Tensor  # [..., 1]: the sum of the bolts' rewards
+    satisfied: torch.Tensor  # bool [..., n_bolts]
+    violated: torch.Tensor  # bool [..., n_bolts]
+    stop: torch.Tensor  # bool [..., 1]: a bolt ended the episode (terminate_on_violation)
+
+
+class BoltTables(torch.nn.Module):
+    """The stacked tables of a :class:`~rbplatform.bolts.MultiBolt` (see the module docstring)."""
+
+    def __init__(self, multibolt: MultiBolt):
+        super().__init__()
+        self.multibolt = multibolt
+        bolts = multibolt.bolts
+        n_bolts = len(bolts)
+        slots = max(len(b.rules) for b in bolts)
+        atom_index = {a: i for i, a in enumerate(multibolt.atoms)}
+        pack = np.zeros((len(atom_index), n_bolts * slots), dtype=np.int64)
+        blocks, decode, row = [], [], 0
+        for b, bolt in enumerate(bolts):
+            bases, stride = [], 1
+            for j, (auto, rule) in enumerate(zip(bolt.automata, bolt.rules, strict=True)):
+                for bit, atom in enumerate(auto.atoms):
+                    pack[atom_index[atom], b * slots + j] = ENDS << bit
+                blocks.append(rule_rows(auto, bolt, rule.reward, stride))
+                width = auto.table.shape[1] * ENDS
+                bases.append(row + np.arange(auto.num_states) * width)
+                row += auto.table.size * ENDS
+                stride *= auto.num_states
+            digits = np.array([bolt.decode(s) for s in range(bolt.num_states)], dtype=np.int64).reshape(
+                bolt.num_states, -1
+            )
+            table = np.full((bolt.num_states, slots), -1, dtype=np.int64)
+            for j, base in enumerate(bases):
+                table[:, j] = base[digits[:, j]]
+            decode.append(table)
+        columns = np.concatenate([*blocks, np.zeros((ENDS, N_COLUMNS))])  # empty slots read zero rows
+        decode_table = np.concatenate(decode)
+        decode_table[decode_table < 0] = row
+        sizes = np.array([b.num_states for b in bolts], dtype=np.int64)
+        state_offset = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+        aggregate = np.zeros((n_bolts * slots * N_COLUMNS, 4 * n_bolts + 1))
+        for b in range(n_bolts):
+            for j in range(slots):
+                first = (b * slots + j) * N_COLUMNS
+                for c in range(4):
+                    aggregate[first + c, c * n_bolts + b] = 1.0
+                aggregate[first + _STOP, 4 * n_bolts] = 1.0
+
+        self.n_bolts = n_bolts
+        self.onehot_size = int(sizes.sum())
+        self._eye = np.eye(self.onehot_size, dtype=np.float32) if self.onehot_size <= EYE_MAX else None
+        self.can_stop = any(b.terminate_on_violation for b in bolts)
+        self._np = {
+            "pack": pack,
+            "columns": columns,
+            "decode": decode_table,
+            "state_offset": state_offset,
+            "aggregate": aggregate,
+        }
+        for name, array in self._np.items():
+            dtype = torch.float64 if name in ("pack", "columns", "aggregate") else torch.int64
+            self.register_buffer(name, torch.tensor(array, dtype=dtype))
+        initial = [b.initial for b in bolts]
+        satisfied0 = [all(a.accepting[a.initial] for a in b.automata) for b in bolts]
+        violated0 = [any(a.dead()[a.initial] for a in b.automata) for b in bolts]
+        self.register_buffer("initial", torch.tensor(initial, dtype=torch.int64))
+        self.register_buffer("initial_satisfied", torch.tensor(satisfied0, dtype=torch.bool))
+        self.register_buffer("initial_violated", torch.tensor(violated0, dtype=torch.bool))
+
+    def step(
+        self,
+        state: torch.Tensor,
+        fluents: torch.Tensor,
+        done: torch.Tensor | None = None,
+        terminated: torch.Tensor | None = None,
+        dtype: torch.dtype = torch.float64,
+    ) -> BoltStep:
+        """Advance every automaton of every env by one transition.
+
+        ``state`` int64 ``[..., n_bolts]``; ``fluents`` bool ``[..., n_atoms]`` (after the action, in
+        ``multibolt.atoms`` order); ``done``/``terminated`` bool ``[..., 1]`` as the environment reported
+        them (default: the episode goes on; ``terminated`` defaults to ``done``); rewards come as ``dtype``.
+        """
+        if done is None:
+            done = torch.zeros((*state.shape[:-1], 1), dtype=torch.bool, device=state.device)
+        if terminated is None:
+            terminated = done
+        if state.device.type == "cpu":
+            return self._step_numpy(state, fluents, done, terminated, dtype)
+        return self._step_torch(state, fluents, done, terminated, dtype)
+
+    def _step_numpy(self, state, fluents, done, terminated, dtype) -> BoltStep:
+        t, n = self._np, self.n_bolts
+        st = state.numpy()
+        lead = st.shape[:-1]
+        base = t["decode"][st + t["state_offset"]].reshape(*lead, -1)
+        end = done.numpy().astype(np.int64) + terminated.numpy()
+        rows = base + fluents.numpy() @ t["pack"]
+        out = t["columns"][rows + end].reshape(*lead, -1) @ t["aggregate"]
+        if self.can_stop:
+            stop = out[..., 4 * n :] > 0
+            if stop.any():  # a bolt ended these episodes: every rule sees a termination
+                end = np.where(stop, 2, end)
+                out = t["columns"][rows + end].reshape(*lead, -1) @ t["aggregate"]
+        new_state = out[..., :n].astype(np.int64)
+        rewards = out[..., n : 2 * n].astype(NUMPY_FLOATS.get(dtype, np.float64))
+        total = rewards.sum(-1, keepdims=True) if n > 1 else rewards
+        return BoltStep(
+            state=torch.from_numpy(new_state),
+            onehot=torch.from_numpy(self._onehot_numpy(new_state)),
+            reward=torch.from_numpy(rewards).to(dtype),
+            total=torch.from_numpy(total).to(dtype),
+            satisfied=torch.from_numpy(out[..., 2 * n : 3 * n] == 0),
+            violated=torch.from_numpy(out[..., 3 * n : 4 * n] > 0),
+            stop=torch.from_numpy(out[..., 4 * n :] > 0),
+        )
+
+    def _step_torch(self, state, fluents, done, terminated, dtype) -> BoltStep:
+        n = self.n_bolts
+        lead = state.shape[:-1]
+        base = self.decode[state + self.state_offset].reshape(*lead, -1)
+        end = done.long() + terminated.long()
+        rows = base + (fluents.to(torch.float64) @ self.pack).long()
+        out = self.columns[rows + end].reshape(*lead, -1) @ self.aggregate
+        if self.can_stop:  # where a bolt ended the episode every rule sees a termination
+            end = torch.where(out[..., 4 * n :] > 0, 2, end)
+            out = self.columns[rows + end].reshape(*lead, -1) @ self.aggregate
+        new_state = out[..., :n].long()
+        rewards = out[..., n : 2 * n].to(dtype)
+        return BoltStep(
+            state=new_state,
+            onehot=self.onehot(new_state),
+            reward=rewards,
+            total=rewards.sum(-1, keepdim=True),
+            satisfied=out[..., 2 * n : 3 * n] == 0,
+            violated=out[..., 3 * n : 4 * n] > 0,
+            stop=out[..., 4 * n :] > 0,
+        )
+
+    def _onehot_numpy(self, state: np.ndarray) -> np.ndarray:
+        index = state + self._np["state_offset"]
+        if self._eye is not None:
+            rows = self._eye[index]
+            return rows[..., 0, :] if self.n_bolts == 1 else rows.sum(-2)
+        out = np.zeros((*state.shape[:-1], self.onehot_size), dtype=np.float32)
+        np.put_along_axis(out, index, 1.0, axis=-1)
+        return out
+
+    def onehot(self, state: torch.Tensor) -> torch.Tensor:
+        """The bolts' one-hots concatenated: float32 ``[..., sum of the bolts' state counts]``."""
+        if state.device.type == "cpu":
+            return torch.from_numpy(self._onehot_numpy(state.numpy()))
+        out = torch.zeros((*state.shape[:-1], self.onehot_size), device=state.device)
+        return out.scatter_(-1, state + self.state_offset, 1.0)
