@@ -69,7 +69,9 @@ class WordLexer(Lexer):
 def parser() -> Lark:
     """The LALR(1) parser of the Baby Language (built once per process)."""
     grammar = files("rbp_cfg").joinpath("baby_language.lark").read_text()
-    return Lark(grammar, parser="lalr", lexer=WordLexer, propagate_positions=True, maybe_placeholders=True)
+    return Lark(
+        grammar, parser="lalr", lexer=WordLexer, propagate_positions=True, maybe_placeholders=True, cache=True
+    )
 
 
 def _describe(terminal: str) -> str:
