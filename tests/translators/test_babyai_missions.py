@@ -95,3 +95,48 @@ def test_harness_on_a_hand_made_example():
     )
     (failure,) = report.failures
     assert failure.trace == [["at_ball"], ["opened_red_door"]] and failure.accepted_by == "translation"
+
+
+def test_cfg_on_random_sentences_of_bosslevels_generator():
+    """BabyAI's level generator "attempts to produce every possible sentence in the baby language": draw
+    many more instructions from it than the levels' seeds give (every kind, locations included)."""
+    import contextlib
+    import io
+
+    import gymnasium as gym
+
+    from rbp_babyai.semantics import instr_to_formula
+    from rbplatform.evaluation import compare
+
+    cfg = plugins.load("translators", "cfg")()
+    vocab = plugins.load("fluents", "babyai").vocabulary()
+    env = gym.make("BabyAI-BossLevel-v0")
+    with contextlib.redirect_stdout(io.StringIO()):
+        env.reset(seed=7)
+    base = env.unwrapped
+    seen: set[str] = set()
+    kinds = set()
+    for _ in range(400):
+        try:
+            instr = base.rand_instr(action_kinds=base.action_kinds, instr_kinds=base.instr_kinds)
+        except RecursionError:  # the generator found no object for a description; it retries the same way
+            continue
+        text = instr.surface(base)
+        if text in seen:
+            continue
+        seen.add(text)
+        kinds.add(type(instr).__name__)
+        gold = instr_to_formula(instr)
+        got = str(cfg.translate(text, vocab).formula)
+        assert compare(gold, got)[0], (text, gold, got)
+    assert len(seen) >= 300
+    assert kinds == {
+        "GoToInstr",
+        "PickupInstr",
+        "OpenInstr",
+        "PutNextInstr",
+        "AndInstr",
+        "BeforeInstr",
+        "AfterInstr",
+    }
+    assert any(" on your " in t or " in front of you" in t or " behind you" in t for t in seen)

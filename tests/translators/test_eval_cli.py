@@ -74,6 +74,16 @@ def test_eval_with_a_vocabulary_file(tmp_path, capsys):
     assert "has no proposition 'at_red_ball'" in json.loads(capsys.readouterr().out)["failures"][0]["error"]
 
 
+def test_eval_with_a_fluents_plugin_vocabulary(tmp_path, capsys):
+    data = tmp_path / "set.jsonl"
+    data.write_text(json.dumps({"nl": "go to the red ball", "ltl": "F at_red_ball"}) + "\n")
+    args = ["eval", "--translator", "cfg", "--dataset", str(data), "--format", "json", "--fluents", "babyai"]
+    assert main(args) == 0
+    assert json.loads(capsys.readouterr().out)["accuracy"] == 1.0
+    assert main([*args[:-2], "--fluents", "nope"]) == 2
+    assert "no plugin named 'nope' in group 'rbplatform.fluents'" in capsys.readouterr().err
+
+
 def test_eval_errors(tmp_path, capsys):
     assert main(["eval", "--translator", "cfg", "--dataset", str(tmp_path / "none.jsonl")]) == 2
     assert "cannot read data set" in capsys.readouterr().err

@@ -27,6 +27,24 @@ def test_one_sentence_as_json(capsys):
     assert row["readings"] == [{"formula": row["formula"], "score": 1.0}]
 
 
+def test_text_form_lists_every_reading():
+    from rbplatform.cli.translate import render_text
+    from rbplatform.translate import Reading, Translation
+
+    f, g = parse("F a & F b"), parse("F (a & F b)")
+    t = Translation("do a and b", (Reading(f, 0.6, ("step 1", "step 2")), Reading(g, 0.4)), "demo")
+    assert render_text(t).splitlines() == [
+        f"formula: {f}",
+        "atoms: a, b",
+        "readings (2):",
+        f"  0.600  {f}",
+        f"  0.400  {g}",
+        "derivation:",
+        "  step 1",
+        "  step 2",
+    ]
+
+
 def test_a_bad_sentence_is_a_one_screen_error(capsys):
     assert main(["translate", "pick up the red door", "--translator", "cfg"]) == 2
     err = capsys.readouterr().err
