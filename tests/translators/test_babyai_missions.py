@@ -11,7 +11,7 @@ from rbplatform.evaluation import Example, evaluate, load_dataset
 from rbplatform.logic import parse
 from rbplatform.translate import Reading, Translation
 
-SEEDS = 4
+SEEDS = 10
 
 
 @pytest.fixture(scope="module")
