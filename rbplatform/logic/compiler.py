@@ -62,6 +62,7 @@ from .terms import (
 )
 
 DEFAULT_MAX_STATES = 100_000
+MAX_LABELLED_STATES = 1000  # bigger DFAs get no state labels (they are for people)
 
 
 class TooManyStatesError(RbpError):
@@ -84,8 +85,8 @@ class _Derivatives:
         self._delta_state: dict[State, int] = {}
         self._modal: dict[tuple, int] = {}
         self._strip: dict[Term, Term] = {}
-        self._and: dict[tuple[int, int], int] = {}
-        self._or: dict[tuple[int, int], int] = {}
+        self._and: dict[int, int] = {}
+        self._or: dict[int, int] = {}
 
     # -------------------------------------------------------------------------- MTBDD connectives
     def conj(self, a: int, b: int) -> int:
@@ -99,7 +100,8 @@ class _Derivatives:
         if a > b:
             a, b = b, a
         memo = self._and
-        r = memo.get((a, b))
+        key = a << 32 | b
+        r = memo.get(key)
         if r is not None:
             return r
         bdd = self.bdd
@@ -113,7 +115,7 @@ class _Derivatives:
             r = bdd.node(va, self.conj(lo[a], b), self.conj(hi[a], b))
         else:
             r = bdd.node(vb, self.conj(a, lo[b]), self.conj(a, hi[b]))
-        memo[(a, b)] = r
+        memo[key] = r
         return r
 
     def disj(self, a: int, b: int) -> int:
@@ -127,7 +129,8 @@ class _Derivatives:
         if a > b:
             a, b = b, a
         memo = self._or
-        r = memo.get((a, b))
+        key = a << 32 | b
+        r = memo.get(key)
         if r is not None:
             return r
         bdd = self.bdd
@@ -141,7 +144,7 @@ class _Derivatives:
             r = bdd.node(va, self.disj(lo[a], b), self.disj(hi[a], b))
         else:
             r = bdd.node(vb, self.disj(a, lo[b]), self.disj(a, hi[b]))
-        memo[(a, b)] = r
+        memo[key] = r
         return r
 
     # ------------------------------------------------------------------------------- derivatives
@@ -154,12 +157,23 @@ class _Derivatives:
         if r is not None:
             return r
         r = self.ff
+        bdd, terms = self.bdd, self.terms
+        var, value = bdd.var, bdd.value
         for cube in st.cubes:
-            c = self.tt
+            # letter-independent successors (X φ, ...) are merged in one go; the rest by conj
+            fixed: list[State] = []
+            varying: list[int] = []
             for t in sorted(cube, key=_term_id):
-                c = self.conj(c, self.delta(t))
+                d = self.delta(t)
+                if var[d] == LEAF:
+                    fixed.append(value[d])
+                else:
+                    varying.append(d)
+            c = self.bdd.leaf(terms.state_and_all(fixed)) if fixed else self.tt
+            for d in varying:
                 if c == self.ff:
                     break
+                c = self.conj(c, d)
             r = self.disj(r, c)
             if r == self.tt:
                 break
@@ -326,12 +340,24 @@ def _explore(
     states: list[State] = [initial]
     index: dict[State, int] = {initial: 0}
     roots: list[int] = []
-    leaves_of = derivs.bdd.leaves_of
+    bdd = derivs.bdd
+    var, lo, hi, value = bdd.var, bdd.lo, bdd.hi, bdd.value
+    visited: set[int] = set()  # nodes whose leaves are all states already: shared across states
     i = 0
     while i < len(states):
         root = derivs.delta_state(states[i])
         roots.append(root)
-        for succ in leaves_of(root):
+        stack = [root]
+        while stack:
+            n = stack.pop()
+            if n in visited:
+                continue
+            visited.add(n)
+            if var[n] != LEAF:
+                stack.append(hi[n])
+                stack.append(lo[n])
+                continue
+            succ = value[n]
             if succ not in index:
                 index[succ] = len(states)
                 states.append(succ)
@@ -345,75 +371,155 @@ def _explore(
 
 
 def _minimize(bdd: MTBDD, states: list[State], roots: list[int], atoms, terms: Terms) -> DFA:
-    """Moore refinement on the decision diagrams, then the quotient numbered breadth first."""
+    """Partition refinement on the decision diagrams, then the quotient numbered breadth first.
+
+    A state's signature is its diagram with each leaf replaced by the leaf's block, reduced and
+    hash-consed (one int). Blocks are split by signature until stable (Moore). Block ids are stable and
+    the largest part of a split keeps the old id, so a round only recomputes the signatures of the
+    nodes above states whose block changed (Hopcroft's "all but the largest" keeps that small). The
+    signature table of the last round *is* the quotient's decision diagram.
+    """
     var, lo, hi, value = bdd.var, bdd.lo, bdd.hi, bdd.value
     index = {st: i for i, st in enumerate(states)}
-    leaf_state = {bdd.leaf(st): i for i, st in enumerate(states)}
+    # the nodes in use; a node's children were made before it, so ids are a bottom-up order
+    used: set[int] = set()
+    for root in roots:
+        stack = [root]
+        while stack:
+            n = stack.pop()
+            if n not in used:
+                used.add(n)
+                if var[n] != LEAF:
+                    stack.append(lo[n])
+                    stack.append(hi[n])
+    order = sorted(used)
     block = [1 if st.end else 0 for st in states]
-    count = len(set(block))
-    while True:
-        signature = _Signatures(var, lo, hi, leaf_state, block)
-        numbering: dict[tuple[int, int], int] = {}
-        block = [
-            numbering.setdefault((block[i], signature(roots[i])), len(numbering)) for i in range(len(states))
-        ]
-        if len(numbering) == count:
-            break
-        count = len(numbering)
-    del value
-    return _build(bdd, states, roots, block, index, atoms, terms)
-
-
-class _Signatures:
-    """A state's decision diagram with each leaf replaced by its block, reduced and numbered."""
-
-    def __init__(self, var, lo, hi, leaf_state, block):
-        self.var, self.lo, self.hi, self.leaf_state, self.block = var, lo, hi, leaf_state, block
-        self.memo: dict[int, int] = {}
-        self.unique: dict[tuple[int, int, int], int] = {}
-
-    def __call__(self, n: int) -> int:
-        r = self.memo.get(n)
-        if r is not None:
-            return r
-        v = self.var[n]
-        if v == LEAF:
-            r = -1 - self.block[self.leaf_state[n]]
+    blocks = len(set(block))
+    if blocks == 1:
+        block = [0] * len(states)
+    leaf_state = {n: index[value[n]] for n in order if var[n] == LEAF}
+    unique: dict[tuple[int, int, int], int] = {}
+    entries: list[tuple[int, int, int]] = []
+    sig: dict[int, int] = {}
+    for n in order:
+        if var[n] == LEAF:
+            sig[n] = -1 - block[leaf_state[n]]
         else:
-            lo_r, hi_r = self(self.lo[n]), self(self.hi[n])
-            if lo_r == hi_r:
-                r = lo_r
+            a, b = sig[lo[n]], sig[hi[n]]
+            if a == b:
+                sig[n] = a
             else:
-                key = (v, lo_r, hi_r)
-                r = self.unique.get(key)
+                key = (var[n], a, b)
+                r = unique.get(key)
                 if r is None:
-                    r = self.unique[key] = len(self.unique)
-        self.memo[n] = r
-        return r
+                    r = unique[key] = len(entries)
+                    entries.append(key)
+                sig[n] = r
+    parents: dict[int, list[int]] | None = None
+    rooted: dict[int, list[int]] = {}
+    for state, root in enumerate(roots):
+        rooted.setdefault(root, []).append(state)
+    leaf_of_state = {s_: n for n, s_ in leaf_state.items()}
+    members: dict[int, list[int]] = {}
+    for state, b in enumerate(block):
+        members.setdefault(b, []).append(state)
+    touched = set(members)  # blocks to (re)split
+    while touched:
+        changed: list[int] = []
+        for b in touched:
+            group = members[b]
+            if len(group) == 1:
+                continue
+            parts: dict[int, list[int]] = {}
+            for state in group:
+                parts.setdefault(sig[roots[state]], []).append(state)
+            if len(parts) == 1:
+                continue
+            pieces = sorted(parts.values(), key=len, reverse=True)
+            members[b] = pieces[0]
+            for piece in pieces[1:]:
+                members[blocks] = piece
+                for state in piece:
+                    block[state] = blocks
+                blocks += 1
+                changed.extend(piece)
+        if not changed:
+            break
+        if parents is None:
+            parents = {n: [] for n in order}
+            for n in order:
+                if var[n] != LEAF:
+                    parents[lo[n]].append(n)
+                    parents[hi[n]].append(n)
+        # recompute the signatures above the leaves of the states that moved, bottom-up
+        dirty: set[int] = set()
+        stack = [leaf_of_state[state] for state in changed if state in leaf_of_state]
+        while stack:
+            n = stack.pop()
+            if n not in dirty:
+                dirty.add(n)
+                stack.extend(parents[n])
+        touched = set()
+        for n in sorted(dirty):
+            old = sig[n]
+            if var[n] == LEAF:
+                new = -1 - block[leaf_state[n]]
+            else:
+                a, b = sig[lo[n]], sig[hi[n]]
+                if a == b:
+                    new = a
+                else:
+                    key = (var[n], a, b)
+                    new = unique.get(key)
+                    if new is None:
+                        new = unique[key] = len(entries)
+                        entries.append(key)
+            if new != old:
+                sig[n] = new
+                for state in rooted.get(n, ()):
+                    touched.add(block[state])
+    return _quotient(states, roots, block, sig, entries, atoms, terms)
 
 
-def _build(bdd: MTBDD, states, roots, block, index, atoms, terms: Terms) -> DFA:
-    """Number the blocks breadth first from the initial one and copy their BDDs with state leaves."""
+def _quotient(states, roots, block, sig, entries, atoms, terms: Terms) -> DFA:
+    """The DFA of the blocks: states numbered breadth first from the initial block, nodes copied from
+    the final signature table (only those in use)."""
     rep: dict[int, int] = {}
     for i, b in enumerate(block):
         rep.setdefault(b, i)
     number: dict[int, int] = {block[0]: 0}
     order = [block[0]]
-    out = MTBDD()
+    ref: dict[int, int] = {}
+    node_var: list[int] = []
+    node_lo: list[int] = []
+    node_hi: list[int] = []
+
+    def copy(r: int) -> int:
+        if r < 0:  # a block
+            b = -1 - r
+            q = number.get(b)
+            if q is None:
+                q = number[b] = len(order)
+                order.append(b)
+            return -1 - q
+        out = ref.get(r)
+        if out is None:
+            v, a, b = entries[r]
+            lo_r = copy(a)
+            hi_r = copy(b)
+            out = ref[r] = len(node_var)
+            node_var.append(v)
+            node_lo.append(lo_r)
+            node_hi.append(hi_r)
+        return out
+
     out_roots: list[int] = []
-    memo: dict[int, int] = {}
-
-    def state_of(st: State) -> int:
-        b = block[index[st]]
-        if b not in number:
-            number[b] = len(order)
-            order.append(b)
-        return number[b]
-
     k = 0
     while k < len(order):
-        out_roots.append(bdd.map_leaves(roots[rep[order[k]]], state_of, memo, into=out))
+        out_roots.append(copy(sig[roots[rep[order[k]]]]))
         k += 1
     accepting = [i for i, b in enumerate(order) if states[rep[b]].end]
-    labels = [terms.show_state(states[rep[b]]) for b in order]
-    return DFA._from_mtbdd(atoms, out, out_roots, accepting, initial=0, labels=labels)
+    labels = None
+    if len(order) <= MAX_LABELLED_STATES:
+        labels = [terms.show_state(states[rep[b]]) for b in order]
+    return DFA(atoms, node_var, node_lo, node_hi, out_roots, accepting, initial=0, labels=labels)

@@ -17,11 +17,12 @@ from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import torch
 
 from rbplatform.errors import RbpError
 
 if TYPE_CHECKING:
+    import torch
+
     from .mtbdd import MTBDD
     from .syntax import Formula
 
@@ -34,6 +35,8 @@ class DenseTableError(RbpError):
 
 def pack_valuations(bools: Any) -> torch.Tensor:
     """``bool[..., k]`` fluent vectors → ``int64[...]`` valuation indices (bit ``i`` = ``bools[..., i]``)."""
+    import torch
+
     t = torch.as_tensor(np.asarray(bools) if not isinstance(bools, torch.Tensor) else bools)
     k = t.shape[-1]
     if k > 64:
@@ -114,9 +117,7 @@ class DFA:
         from .mtbdd import MTBDD
 
         atoms = tuple(atoms)
-        table = np.asarray(
-            transitions.cpu() if isinstance(transitions, torch.Tensor) else transitions, dtype=np.int64
-        )
+        table = np.asarray(transitions.cpu() if hasattr(transitions, "cpu") else transitions, dtype=np.int64)
         k = len(atoms)
         if table.ndim != 2 or table.shape[1] != 1 << k:
             raise ValueError(
@@ -275,11 +276,15 @@ class DFA:
     @cached_property
     def table(self) -> torch.Tensor:
         """``int64 [num_states, 2**k]``: the next state for each state and valuation."""
+        import torch
+
         return torch.from_numpy(self._dense.copy())
 
     @cached_property
     def accepting_mask(self) -> torch.Tensor:
         """``bool [num_states]``."""
+        import torch
+
         mask = torch.zeros(self.num_states, dtype=torch.bool)
         mask[list(self.accepting)] = True
         return mask
@@ -287,6 +292,8 @@ class DFA:
     @cached_property
     def dead_mask(self) -> torch.Tensor:
         """``bool [num_states]``: the states that can never accept again."""
+        import torch
+
         mask = torch.zeros(self.num_states, dtype=torch.bool)
         mask[list(self.dead)] = True
         return mask
@@ -294,10 +301,14 @@ class DFA:
     @cached_property
     def distance(self) -> torch.Tensor:
         """``int64 [num_states]``: fewest letters to reach acceptance; ``num_states`` for dead states."""
+        import torch
+
         return torch.tensor([d if d >= 0 else self.num_states for d in self._distance], dtype=torch.int64)
 
     @cached_property
     def _symbolic_tensors(self) -> tuple[torch.Tensor, ...]:
+        import torch
+
         return (
             torch.tensor(self.node_var, dtype=torch.int64),
             torch.tensor(self.node_lo, dtype=torch.int64),
@@ -315,6 +326,8 @@ class DFA:
 
         One gather in the dense table when it fits; otherwise a walk down the decision diagrams (at
         most ``k`` gathers)."""
+        import torch
+
         states = torch.as_tensor(states, dtype=torch.int64)
         valuations = torch.as_tensor(valuations, dtype=torch.int64, device=states.device)
         if self.is_dense:

@@ -47,7 +47,7 @@ class FormulaSyntaxError(RbpError):
 @functools.cache
 def _parser() -> Lark:
     grammar = (Path(__file__).with_name("ltlf.lark")).read_text()
-    return Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=False)
+    return Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=False, cache=True)
 
 
 def _describe(token_type: str, parser: Lark) -> str:

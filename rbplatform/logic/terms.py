@@ -69,8 +69,9 @@ class Terms:
         self.atoms = tuple(atoms)
         self.var_of = {a: i for i, a in enumerate(self.atoms)}
         self._table: dict[tuple, Term] = {}
-        self._neg: dict[Term, Term] = {}
+        self._neg: dict[int, Term] = {}
         self._imp: dict[tuple[int, int], bool] = {}
+        self._implies: dict[int, bool] = {}
         self.tt = self._make(TT, None, None)
         self.ff = self._make(FF, None, None)
         self.end = self._make(END, None, None)
@@ -183,7 +184,7 @@ class Terms:
 
     def neg(self, t: Term) -> Term:
         """The NNF dual of ``t`` (its negation)."""
-        n = self._neg.get(t)
+        n = self._neg.get(t.id)
         if n is not None:
             return n
         op = t.op
@@ -212,8 +213,8 @@ class Terms:
             n = self._make(BOX if op == DIA else DIA, t.a, self.neg(t.b))
         else:
             raise AssertionError(f"no negation of term op {op}")
-        self._neg[t] = n
-        self._neg[n] = t
+        self._neg[t.id] = n
+        self._neg[n.id] = t
         return n
 
     # ------------------------------------------------------------------------------------- states
@@ -282,6 +283,46 @@ class Terms:
             st = self._state_and[key] = self._state(self._absorb(frozenset(cubes)))
         return st
 
+    def state_and_all(self, parts: list[State]) -> State:
+        """The conjunction of several states; single cubes are merged at once."""
+        if len(parts) == 1:
+            return parts[0]
+        if all(len(st.cubes) == 1 for st in parts):
+            atoms: set[Term] = set()
+            for st in parts:
+                atoms |= next(iter(st.cubes))
+            cube = self._reduce_cube(atoms)
+            return self._state(frozenset({cube})) if cube is not None else self.false_state
+        out = self.true_state
+        for st in parts:
+            out = self.state_and(out, st)
+        return out
+
+    def _reduce_cube(self, atoms: set[Term]) -> frozenset | None:
+        """A reduced cube of the conjunction of ``atoms``, or None if it is false."""
+        neg = self.neg
+        for x in atoms:
+            if neg(x) in atoms:
+                return None
+        if len(atoms) <= 1:
+            return frozenset(atoms)
+        implies, known = self.implies, self._implies
+        items = sorted(atoms, key=_by_id)
+        drop: set[Term] = set()
+        may = _MAY_IMPLY
+        for x in items:
+            xid, xop = x.id, x.op
+            for y in items:
+                if y is x or y in drop or (y.op, xop) not in may:
+                    continue
+                r = known.get(y.id << 32 | xid)
+                if r is None:
+                    r = implies(y, x)
+                if r:
+                    drop.add(x)
+                    break
+        return frozenset(atoms - drop) if drop else frozenset(atoms)
+
     def _merge_cubes(self, c: frozenset, d: frozenset) -> frozenset | None:
         """The reduced conjunction of two reduced cubes, or None if it is false."""
         if c <= d:
@@ -289,20 +330,31 @@ class Terms:
         if d <= c:
             return c
         only_c, only_d = c - d, d - c
-        neg, implies = self.neg, self.implies
+        neg, implies, known = self.neg, self.implies, self._implies
         for x in only_c:
             if neg(x) in only_d:
                 return None
         drop = set()
+        may = _MAY_IMPLY
         for x in only_c:
+            xid, xop = x.id, x.op
             for y in only_d:
                 if y in drop:
                     continue
-                if implies(y, x):
-                    drop.add(x)
-                    break
-                if implies(x, y):
-                    drop.add(y)
+                yid, yop = y.id, y.op
+                if (yop, xop) in may:
+                    r = known.get(yid << 32 | xid)
+                    if r is None:
+                        r = implies(y, x)
+                    if r:
+                        drop.add(x)
+                        break
+                if (xop, yop) in may:
+                    r = known.get(xid << 32 | yid)
+                    if r is None:
+                        r = implies(x, y)
+                    if r:
+                        drop.add(y)
         return (c | d) - drop if drop else c | d
 
     def _absorb(self, cubes: frozenset) -> frozenset:
@@ -342,11 +394,12 @@ class Terms:
     # ---------------------------------------------------------------------------------- implication
     def implies(self, p: Term, q: Term) -> bool:
         """Sound (incomplete) test that ``p`` implies ``q`` at every position, the end included."""
-        if p is q:
-            return True
-        if p.end and not q.end:
-            return False
-        return self._imp_ne(p, q)
+        key = p.id << 32 | q.id
+        r = self._implies.get(key)
+        if r is None:
+            r = p is q or (not (p.end and not q.end) and self._imp_ne(p, q))
+            self._implies[key] = r
+        return r
 
     def _imp_ne(self, p: Term, q: Term) -> bool:
         """Sound test that ``p`` implies ``q`` at every position that is not the end."""
@@ -505,6 +558,26 @@ class Terms:
             return f"({self.show_regex(r.a)})*"
         sep = " ; " if op == RSEQ else " + "
         return f"({self.show_regex(r.a)}{sep}{self.show_regex(r.b)})"
+
+
+def _may_imply_table() -> frozenset[tuple[int, int]]:
+    """The (op of p, op of q) pairs for which a cube checks whether p implies q (see ``_imp_rules``).
+
+    Pairs of strong nexts are left out on purpose: ``X p & X q`` with ``p -> q`` is rare, and checking
+    every pair of pending ``X`` obligations dominated bounded-response formulas."""
+    ops = range(RSTAR + 1)
+    anything = {AND, OR, EVENTUALLY, UNTIL, RELEASE, TT, NEND}
+    pairs = set()
+    for p in ops:
+        for q in ops:
+            general = q in anything or p in (AND, OR, FF, END, ALWAYS, RELEASE)
+            nexts = (q == WNEXT and p in (NEXT, WNEXT)) or (q == NLAST and p == NEXT)
+            if general or nexts:
+                pairs.add((p, q))
+    return frozenset(pairs)
+
+
+_MAY_IMPLY = _may_imply_table()
 
 
 def _by_id(t: Term) -> int:
