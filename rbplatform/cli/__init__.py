@@ -13,7 +13,7 @@ import sys
 from rbplatform import __version__
 from rbplatform.errors import RbpError
 
-# subcommand -> module; a module is imported only when its command runs (start-up stays fast)
+# subcommand -> module; only the module of the command that runs is imported (start-up stays fast)
 COMMANDS: dict[str, str] = {
     "plugins": "rbplatform.cli.plugins_cmd",
     "translate": "rbplatform.cli.translate",
@@ -21,11 +21,15 @@ COMMANDS: dict[str, str] = {
 }
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
+    """The parser; with ``selected`` only that subcommand's module is imported."""
     parser = argparse.ArgumentParser(prog="rbp", description="Restraining-bolt experiment platform.")
     parser.add_argument("--version", action="version", version=f"rbp {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, module_name in COMMANDS.items():
+        if selected is not None and name != selected:
+            sub.add_parser(name)
+            continue
         module = importlib.import_module(module_name)
         p = sub.add_parser(name, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
@@ -34,7 +38,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
+    selected = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser(selected if selected in COMMANDS else None)
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):
         parser.print_help()
