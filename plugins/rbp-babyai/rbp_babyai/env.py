@@ -27,11 +27,20 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Binary, Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
+from rbp_babyai import observation
 from rbp_babyai.mission import MAX_MISSION_TOKENS, VOCAB_SIZE, tokenize
 from rbplatform.errors import RbpError
 from rbplatform.fluents import FluentExtractor
 
 NUM_ACTIONS = 7  # minigrid.core.actions.Actions: left right forward pickup drop toggle done
+GRID_CHANGING = (3, 4, 5)  # pickup, drop, toggle: the actions that change the cell in front
+DIR_TO_VEC = ((1, 0), (0, 1), (-1, 0), (0, -1))
+_NO_OBS = {"image": None, "direction": 0, "mission": ""}
+
+
+def _skip_obs() -> dict[str, Any]:
+    """Stands in for ``gen_obs`` inside minigrid's step and reset when the batch builds the views."""
+    return _NO_OBS
 
 
 def level_ids(prefix: str = "BabyAI-") -> list[str]:
@@ -54,7 +63,12 @@ def _make_one(env_id: str, options: dict[str, Any]) -> Any:
 
 
 class BabyAIEnv(EnvBase):
-    """``num_envs`` minigrid environments of one level, stepped together with one TensorDict per batch."""
+    """``num_envs`` minigrid environments of one level, stepped together with one TensorDict per batch.
+
+    ``envs`` are the minigrid environments themselves (unwrapped). With ``fast_obs`` (the default, where the
+    level allows it, see :mod:`rbp_babyai.observation`) the views of the whole batch are built at once and
+    each sub-environment's own ``gen_obs`` is switched off (``MiniGridEnv.gen_obs(env)`` gives minigrid's).
+    """
 
     def __init__(
         self,
@@ -65,6 +79,7 @@ class BabyAIEnv(EnvBase):
         device: str | torch.device = "cpu",
         max_mission_tokens: int = MAX_MISSION_TOKENS,
         quiet: bool = True,
+        fast_obs: bool = True,
         **options: Any,
     ):
         super().__init__(device=device, batch_size=torch.Size([num_envs]))
@@ -75,6 +90,11 @@ class BabyAIEnv(EnvBase):
         self.max_mission_tokens = max_mission_tokens
         self._quiet = quiet
         self._pending_seeds: list[int | None] = [None] * num_envs
+        self._view = None
+        if fast_obs and all(observation.supports(env) for env in self.envs):
+            self._view = observation.BatchedView(self.envs)
+            for env in self.envs:
+                env.gen_obs = _skip_obs
 
         n = num_envs
         view = self.envs[0].observation_space["image"].shape
@@ -116,6 +136,8 @@ class BabyAIEnv(EnvBase):
         with quiet:  # minigrid prints every rejected level sample
             for i in rows:
                 self._reset_one(i)
+        if self._view is not None:
+            self._view.images(self._image)
         self._reward[rows] = 0.0
         self._terminated[rows] = False
         self._truncated[rows] = False
@@ -128,16 +150,22 @@ class BabyAIEnv(EnvBase):
         actions = tensordict.get("action").reshape(-1).tolist()
         image, direction, reward = self._image, self._direction, self._reward
         terminated, truncated = self._terminated, self._truncated
-        extractors = self.extractors
+        extractors, view = self.extractors, self._view
         for i, (env, action) in enumerate(zip(self.envs, actions, strict=True)):
             obs, r, term, trunc, _ = env.step(action)
-            image[i] = obs["image"]
-            direction[i] = obs["direction"]
+            if view is None:
+                image[i] = obs["image"]
+            elif action in GRID_CHANGING:
+                dx, dy = DIR_TO_VEC[env.agent_dir]
+                view.update(i, int(env.agent_pos[0]) + dx, int(env.agent_pos[1]) + dy)
+            direction[i] = env.agent_dir
             reward[i, 0] = r
             terminated[i, 0] = term
             truncated[i, 0] = trunc
             if extractors:
                 self._fluents[i] = extractors[i].step(env, action)
+        if view is not None:
+            view.images(image)
         out = self._observation()
         out["reward"] = torch.from_numpy(reward.copy())
         term_t = torch.from_numpy(terminated.copy())
@@ -152,10 +180,11 @@ class BabyAIEnv(EnvBase):
         env = self.envs[i]
         seed, self._pending_seeds[i] = self._pending_seeds[i], None
         obs, _ = env.reset(seed=seed)
-        # PutNext…Carrying levels hand the agent its object after generating the observation: re-read it
-        obs = env.gen_obs() if env.carrying is not None else obs
-        self._image[i] = obs["image"]
-        self._direction[i] = obs["direction"]
+        if self._view is not None:
+            self._view.reset(i)
+        else:  # PutNext…Carrying levels hand the agent its object after generating the observation
+            self._image[i] = (env.gen_obs() if env.carrying is not None else obs)["image"]
+        self._direction[i] = env.agent_dir
         self._mission[i] = tokenize(env.mission, self.max_mission_tokens)
         if self.extractors:
             self._fluents[i] = self.extractors[i].reset(env)
