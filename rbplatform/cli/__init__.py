@@ -16,6 +16,7 @@ from rbplatform.errors import RbpError
 # subcommand -> module; only the module of the command that runs is imported (start-up stays fast)
 COMMANDS: dict[str, str] = {
     "plugins": "rbplatform.cli.plugins_cmd",
+    "compile": "rbplatform.cli.compile",
     "translate": "rbplatform.cli.translate",
     "eval": "rbplatform.cli.eval",
 }

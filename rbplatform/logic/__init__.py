@@ -12,6 +12,7 @@ True
 from .compiler import DEFAULT_MAX_STATES, AtomsError, TooManyStatesError, compile_dfa
 from .dfa import DFA, MAX_DENSE_ENTRIES, DenseTableError, pack_valuations
 from .parser import FormulaSyntaxError, parse
+from .products import DFAStack, common_atoms, product, product_states, stack
 from .semantics import evaluate, evaluate_prefixes
 from .syntax import Formula, Regex, nnf, simplify
 
@@ -20,16 +21,21 @@ __all__ = [
     "DFA",
     "MAX_DENSE_ENTRIES",
     "AtomsError",
+    "DFAStack",
     "DenseTableError",
     "Formula",
     "FormulaSyntaxError",
     "Regex",
     "TooManyStatesError",
+    "common_atoms",
     "compile_dfa",
     "evaluate",
     "evaluate_prefixes",
     "nnf",
     "pack_valuations",
     "parse",
+    "product",
+    "product_states",
     "simplify",
+    "stack",
 ]

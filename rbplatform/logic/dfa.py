@@ -346,6 +346,97 @@ class DFA:
             cur = torch.where(inner, nxt, cur)
         return -1 - cur
 
+    # ------------------------------------------------------------------------- derived automata
+    def to_mtbdd(self, bdd: MTBDD, atoms: Sequence[str] | None = None) -> list[int]:
+        """This DFA's diagrams inside ``bdd`` (leaves: state ints), over ``atoms`` (default its own)."""
+        atoms = self.atoms if atoms is None else tuple(atoms)
+        pos = {a: i for i, a in enumerate(atoms)}
+        missing = [a for a in self.atoms if a not in pos]
+        if missing:
+            raise ValueError(f"atoms {missing} of the DFA are not in the new alphabet {list(atoms)}")
+        new_var = [pos[a] for a in self.atoms]
+        memo: dict[int, int] = {}
+        ite_memo: dict = {}
+
+        def conv(r: int) -> int:
+            if r < 0:
+                return bdd.leaf(-1 - r)
+            out = memo.get(r)
+            if out is None:
+                out = memo[r] = bdd.ite_var(
+                    new_var[self.node_var[r]], conv(self.node_hi[r]), conv(self.node_lo[r]), ite_memo
+                )
+            return out
+
+        return [conv(r) for r in self.roots]
+
+    def with_atoms(self, atoms: Sequence[str]) -> DFA:
+        """The same automaton over a superset (or reordering) of its atoms: bit ``i`` is ``atoms[i]``."""
+        from .mtbdd import MTBDD
+
+        atoms = tuple(atoms)
+        if atoms == self.atoms:
+            return self
+        if len(set(atoms)) != len(atoms):
+            raise ValueError(f"atoms repeat: {list(atoms)}")
+        bdd = MTBDD()
+        out = DFA._from_mtbdd(
+            atoms, bdd, self.to_mtbdd(bdd, atoms), self.accepting, self.initial, self.labels
+        )
+        out.formula, out.compile_seconds = self.formula, self.compile_seconds
+        return out
+
+    def minimized(self) -> DFA:
+        """The minimal DFA of the same language (reachable states, Moore refinement on the diagrams)."""
+        from .mtbdd import MTBDD
+
+        reach = [self.initial]
+        seen = {self.initial}
+        for q in reach:
+            for t in self.successors(q):
+                if t not in seen:
+                    seen.add(t)
+                    reach.append(t)
+        acc = self._accepting_set
+        block = {q: int(q in acc) for q in reach}
+        count = len(set(block.values()))
+        while True:
+            signature = _Signature(self, block)
+            numbering: dict[tuple[int, int], int] = {}
+            block = {
+                q: numbering.setdefault((block[q], signature(self.roots[q])), len(numbering)) for q in reach
+            }
+            if len(numbering) == count:
+                break
+            count = len(numbering)
+        # renumber blocks breadth first from the initial state
+        number: dict[int, int] = {}
+        rep: list[int] = []
+        queue = [self.initial]
+        for q in queue:
+            if block[q] in number:
+                continue
+            number[block[q]] = len(rep)
+            rep.append(q)
+            queue.extend(self.successors(q))
+        bdd = MTBDD()
+        leaf_memo: dict[int, int] = {}
+
+        def copy(r: int) -> int:
+            if r < 0:
+                return bdd.leaf(number[block[-1 - r]])
+            out = leaf_memo.get(r)
+            if out is None:
+                out = leaf_memo[r] = bdd.node(self.node_var[r], copy(self.node_lo[r]), copy(self.node_hi[r]))
+            return out
+
+        roots = [copy(self.roots[q]) for q in rep]
+        accepting = [i for i, q in enumerate(rep) if q in acc]
+        labels = [self.labels[q] for q in rep] if self.labels is not None else None
+        out = DFA._from_mtbdd(self.atoms, bdd, roots, accepting, 0, labels)
+        out.formula, out.compile_seconds = self.formula, self.compile_seconds
+        return out
+
     # ----------------------------------------------------------------------------------- summary
     def as_dict(self) -> dict[str, Any]:
         """The JSON form of ``rbp compile`` (without ``formula`` and ``compile_seconds``)."""
@@ -364,3 +455,23 @@ class DFA:
             f"DFA({self.num_states} states, atoms={list(self.atoms)}, initial={self.initial}, "
             f"accepting={list(self.accepting)}, dead={list(self.dead)}{what})"
         )
+
+
+class _Signature:
+    """A state's diagram with leaves replaced by their blocks, reduced and numbered (Moore's signature)."""
+
+    def __init__(self, dfa: DFA, block: dict[int, int]):
+        self.dfa, self.block = dfa, block
+        self.memo: dict[int, int] = {}
+        self.unique: dict[tuple[int, int, int], int] = {}
+
+    def __call__(self, r: int) -> int:
+        if r < 0:
+            return -1 - self.block[-1 - r]
+        out = self.memo.get(r)
+        if out is None:
+            d = self.dfa
+            a, b = self(d.node_lo[r]), self(d.node_hi[r])
+            out = a if a == b else self.unique.setdefault((d.node_var[r], a, b), len(self.unique))
+            self.memo[r] = out
+        return out

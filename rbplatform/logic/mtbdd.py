@@ -92,6 +92,28 @@ class MTBDD:
         memo[root] = r
         return r
 
+    def restrict(self, n: int, var: int, value: bool) -> int:
+        """The cofactor of ``n`` with variable ``var`` fixed (``n`` must not test variables above ``var``)."""
+        if self.var[n] == var:
+            return self.hi[n] if value else self.lo[n]
+        return n
+
+    def ite_var(self, var: int, hi: int, lo: int, memo: dict) -> int:
+        """The node "if ``var`` then ``hi`` else ``lo``" for any order of ``var`` against the children's."""
+        key = (var, hi, lo)
+        r = memo.get(key)
+        if r is not None:
+            return r
+        top = min(self.var[hi], self.var[lo])
+        if var < top:
+            r = self.node(var, lo, hi)
+        else:  # split on the children's top variable first
+            h0, h1 = self.restrict(hi, top, False), self.restrict(hi, top, True)
+            l0, l1 = self.restrict(lo, top, False), self.restrict(lo, top, True)
+            r = self.node(top, self.ite_var(var, h0, l0, memo), self.ite_var(var, h1, l1, memo))
+        memo[key] = r
+        return r
+
     def leaves_of(self, root: int) -> list[Hashable]:
         """The distinct leaf values below ``root``, in depth-first (false branch first) order."""
         seen: set[int] = set()
