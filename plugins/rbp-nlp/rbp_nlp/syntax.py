@@ -1,0 +1,181 @@
+"""A stanza parse as plain data: words with lemma, POS, head and relation, and their place in the text.
+
+Also the input normalisation that crowd-sourced commands need ("don t" -> "don't", "goto" -> "go to") and
+null-subject restoration: an imperative clause (a verb with no subject) gets the implicit agent "you".
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+# Apostrophes that crowd-sourced data drops ("don t", "isn t") and tokenised data splits ("do n't").
+_CONTRACTIONS = [
+    (
+        re.compile(r"\b(do|does|did|is|are|was|were|ca|wo|should|could|would|must|have|has)n? t\b", re.I),
+        r"\1n't",
+    ),
+    (re.compile(r"\b(\w+) n't\b", re.I), r"\1n't"),
+    (re.compile(r"\bcan ?not\b", re.I), "can not"),
+    (re.compile(r"\bgoto\b", re.I), "go to"),
+]
+
+
+def normalise(text: str) -> str:
+    """The text the parser sees: contractions repaired, whitespace collapsed (same length not required)."""
+    out = " ".join(text.split())
+    for pattern, repl in _CONTRACTIONS:
+        out = pattern.sub(repl, out)
+    return out
+
+
+@dataclass
+class Word:
+    """One syntactic word of the parse (ids are 1-based, head 0 is the root)."""
+
+    id: int
+    text: str
+    lemma: str
+    upos: str
+    head: int
+    deprel: str
+    feats: str
+    start: int
+    end: int
+    children: list[int] = field(default_factory=list)
+
+    @property
+    def low(self) -> str:
+        return self.text.lower()
+
+    @property
+    def lem(self) -> str:
+        return (self.lemma or self.text).lower()
+
+    @property
+    def rel(self) -> str:
+        """The relation without its subtype (``compound:prt`` -> ``compound``)."""
+        return self.deprel.split(":")[0]
+
+
+@dataclass
+class Parse:
+    """A sentence's words (index 0 unused so that ``words[i].id == i``) and the implicit subjects restored."""
+
+    text: str
+    words: list[Word]
+    restored_subjects: list[int] = field(default_factory=list)
+
+    def __iter__(self):
+        return iter(self.words[1:])
+
+    def __len__(self) -> int:
+        return len(self.words) - 1
+
+    def children(self, i: int, *rels: str) -> list[Word]:
+        kids = [self.words[c] for c in self.words[i].children]
+        return [k for k in kids if not rels or k.deprel in rels or k.rel in rels]
+
+    def subtree(self, i: int) -> list[int]:
+        """The ids of ``i`` and everything below it, in text order."""
+        out, todo = [], [i]
+        while todo:
+            j = todo.pop()
+            out.append(j)
+            todo.extend(self.words[j].children)
+        return sorted(out)
+
+    def tree_string(self) -> str:
+        """``pick/VERB root; up/ADP compound:prt<-pick; ...`` for derivations and error messages."""
+        return "; ".join(
+            f"{w.text}/{w.upos} {w.deprel}" + (f"<-{self.words[w.head].text}" if w.head else "") for w in self
+        )
+
+
+def from_stanza(text: str, doc: Any) -> Parse:
+    """Flatten a stanza Document (possibly several sentences) into one Parse with global word ids."""
+    words: list[Word] = [Word(0, "<root>", "<root>", "ROOT", -1, "", "", 0, 0)]
+    roots: list[int] = []
+    for sentence in doc.sentences:
+        offset = len(words) - 1
+        for w in sentence.words:
+            token = w.parent
+            start = token.start_char if token.start_char is not None else 0
+            end = token.end_char if token.end_char is not None else start + len(w.text)
+            head = w.head + offset if w.head else 0
+            words.append(
+                Word(
+                    w.id + offset,
+                    w.text,
+                    w.lemma or w.text,
+                    w.upos,
+                    head,
+                    w.deprel,
+                    w.feats or "",
+                    start,
+                    end,
+                )
+            )
+        roots.extend(w.id for w in words[offset + 1 :] if w.head == 0)
+    # Later sentences of a multi-sentence input hang off the first root as parataxis ("Go. Then stop.").
+    for r in roots[1:]:
+        words[r].head, words[r].deprel = roots[0], "parataxis"
+    for w in words[1:]:
+        if w.head > 0:
+            words[w.head].children.append(w.id)
+    return Parse(text, words)
+
+
+def domain_nouns(vocabulary: Any, lexicon: Any) -> set[str]:
+    """Words the domain uses as nouns: an object domain's types, a plain domain's name words that WordNet
+    knows as nouns and that are not colours ("room", "floor", "landmark", "chair")."""
+    types = getattr(vocabulary, "types", ())
+    if types:
+        return set(types)
+    words: set[str] = set()
+    for names in vocabulary.propositions.values():
+        for name in names:
+            words.update(w for w in re.findall(r"[a-z]+", name.lower()))
+    return {w for w in words if lexicon.is_noun(w) and not lexicon.is_colour(w) and w not in ("with", "any")}
+
+
+def constrain_tags(doc: Any, nouns: set[str], lexicon: Any) -> None:
+    """Fix tags the domain and the lexicon are sure of, before parsing: domain nouns are nouns; an
+    imperative's first word (sentence-initial, or after "then"), when the lexicon knows it as a verb and it
+    is tagged as a noun or adjective, is a verb."""
+    for sentence in doc.sentences:
+        previous = None
+        for i, w in enumerate(sentence.words):
+            low = w.text.lower()
+            if low in nouns and w.upos in ("ADJ", "VERB", "ADV", "PROPN", "X"):
+                w.upos, w.xpos, w.feats, w.lemma = "NOUN", "NN", "Number=Sing", low
+            elif (
+                (i == 0 or previous in ("then", ",", "and"))
+                and w.upos in ("NOUN", "ADJ", "PROPN")
+                and lexicon.is_verb(low)
+                and low not in nouns
+            ):
+                w.upos, w.xpos, w.feats, w.lemma = "VERB", "VB", "Mood=Imp|VerbForm=Fin", low
+            previous = low
+
+
+SUBJECT_RELS = ("nsubj", "csubj", "expl")
+
+
+def restore_null_subjects(parse: Parse, is_predicate) -> Parse:
+    """Mark every predicate without a subject (imperatives, coordinated VPs) as having the agent "you".
+
+    A coordinated verb inherits its first conjunct's subject ("the robot goes to A and enters B"); other
+    subject-less predicates (imperatives: "go to A") get the implicit addressee, recorded in
+    ``restored_subjects``. Subjects of finite clauses are kept as they are.
+    """
+    for w in parse:
+        if not is_predicate(w):
+            continue
+        if any(c.rel in SUBJECT_RELS for c in parse.children(w.id)):
+            continue
+        if w.rel == "conj" and any(c.rel in SUBJECT_RELS for c in parse.children(w.head)):
+            continue
+        parse.restored_subjects.append(w.id)
+    return parse
