@@ -39,6 +39,7 @@ class Checkpoint:
     run_id: str | None = None
     history: list[dict[str, float]] = field(default_factory=list)
     rng: dict[str, Any] = field(default_factory=dict)
+    pending_metrics: list[tuple[str, float, int, int]] = field(default_factory=list)
     format: int = FORMAT
 
 

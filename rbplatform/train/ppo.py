@@ -134,6 +134,8 @@ def train(
         update, frames, episodes_seen = resume.update, resume.frames, resume.episodes
         history = list(resume.history)
         ckpt.restore_rng(resume.rng)
+        if tracker:
+            tracker.replay(resume.pending_metrics)
     total_frames = int(algo["total_frames"])
     fpb = int(algo["frames_per_batch"])
     remaining = max(0, -(-(total_frames - frames) // fpb) * fpb)
@@ -159,10 +161,11 @@ def train(
             run_id=tracker.run_id if tracker else None,
             history=history,
             rng=ckpt.capture_rng(),
+            pending_metrics=tracker.pending() if tracker else [],
         )
         path = ckpt.save(state, checkpoint_dir)
-        if tracker:
-            tracker.flush()  # MLflow holds exactly the metrics up to this checkpoint
+        if tracker:  # MLflow holds exactly the metrics up to this checkpoint; if a kill comes between the
+            tracker.flush()  # save and this flush, the resumed run writes them from the checkpoint
         return path
 
     try:

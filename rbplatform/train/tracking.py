@@ -121,9 +121,21 @@ class Tracker:
             self.client.log_batch(self.run_id, metrics=self._metrics[i : i + 1000])
         self._metrics = []
 
-    def discard(self) -> None:
-        """Drop buffered metrics (they belong to updates after the last checkpoint)."""
-        self._metrics = []
+    def pending(self) -> list[tuple[str, float, int, int]]:
+        """The buffered metrics as ``(key, value, timestamp, step)``, for a checkpoint to carry."""
+        return [(m.key, m.value, m.timestamp, m.step) for m in self._metrics]
+
+    def last_step(self, key: str) -> int | None:
+        history = self.client.get_metric_history(self.run_id, key)
+        return max((m.step for m in history), default=None)
+
+    def replay(self, pending: Iterable[tuple[str, float, int, int]], key: str = "train/fps") -> int:
+        """Write a checkpoint's pending metrics that a kill kept from MLflow (steps after ``key``'s last)."""
+        last = self.last_step(key)
+        missing = [Metric(k, v, t, s) for k, v, t, s in pending if last is None or s > last]
+        self._metrics = missing + self._metrics
+        self.flush()
+        return len(missing)
 
     # -- artifacts ---------------------------------------------------------------------------------
     def log_artifact(self, path: str | Path, folder: str | None = None) -> None:

@@ -1,0 +1,25 @@
+"""Fixtures for training tests: composed configs and a temporary MLflow SQLite store."""
+
+from __future__ import annotations
+
+import pytest
+from hydra import compose, initialize_config_dir
+
+from rbplatform.train.app import CONF_DIR
+
+
+@pytest.fixture
+def store(tmp_path):
+    """A fresh MLflow SQLite tracking URI in a temporary folder."""
+    return f"sqlite:///{tmp_path / 'mlruns.db'}"
+
+
+@pytest.fixture
+def make_cfg(store):
+    """``make_cfg(*overrides)``: the composed config, logging to the temporary store."""
+
+    def make(*overrides: str):
+        with initialize_config_dir(CONF_DIR, version_base=None):
+            return compose("config", overrides=[f"logger.tracking_uri={store}", *overrides])
+
+    return make

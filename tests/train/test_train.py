@@ -1,0 +1,268 @@
+"""Real training runs: MLflow metrics and artifacts, resumption after a kill, learning, sweeps, errors."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import torch
+from hydra.errors import MissingConfigException
+from mlflow.tracking import MlflowClient
+
+from rbplatform.errors import RbpError
+from rbplatform.logic import parse
+from rbplatform.train.app import run
+
+RBP_TRAIN = str(Path(sys.executable).with_name("rbp-train"))
+ENV = {**os.environ, "MPLBACKEND": "Agg"}
+
+# a few thousand frames of the template plugin's corridor: PPO learns it in seconds
+CORRIDOR = [
+    "env=corridor",
+    "agent=mlp",
+    "fluents=corridor",
+    "algo.frames_per_batch=512",
+    "algo.minibatch_size=128",
+    "progress=false",
+    "eval.episodes=16",
+]
+# "step back from blue to green once": the vanilla agent, walking straight to the end, never does
+STEP_BACK = 'bolt.specs=[{name: back, formula: "F(at_blue & X at_green)"}]'
+
+
+def only_run(uri: str, experiment: str = "rbplatform"):
+    client = MlflowClient(uri)
+    exp = client.get_experiment_by_name(experiment)
+    runs = client.search_runs([exp.experiment_id])
+    assert len(runs) == 1, [r.info.run_id for r in runs]
+    return client, runs[0]
+
+
+def artifact_paths(client: MlflowClient, run_id: str, path: str | None = None) -> set[str]:
+    out: set[str] = set()
+    for item in client.list_artifacts(run_id, path):
+        out |= artifact_paths(client, run_id, item.path) if item.is_dir else {item.path}
+    return out
+
+
+def _steps(client, run_id, key):
+    return [m.step for m in sorted(client.get_metric_history(run_id, key), key=lambda m: m.step)]
+
+
+def test_babyai_run_from_english_logs_metrics_and_artifacts(make_cfg, store, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    cfg = make_cfg(
+        "algo.total_frames=2048",
+        "algo.frames_per_batch=1024",
+        "env.num_envs=8",
+        "progress=false",
+        "eval.episodes=4",
+        "eval.gif_episodes=1",
+        "translator=cfg",
+        "bolt.specs=[{name: box, sentence: 'go to a box'}]",
+    )
+    evaluation = run(cfg)
+    client, r = only_run(store)
+    assert r.info.status == "FINISHED"
+    metrics = set(r.data.metrics)
+    for key in (
+        "train/fps",
+        "train/episode_return",
+        "train/success_rate",
+        "train/bolt_satisfaction",
+        "train/bolt_box_satisfaction",
+        "train/bolt_reward",
+        "train/loss_objective",
+        "train/loss_critic",
+        "train/loss_entropy",
+        "train/bolt_box_possible",
+        "eval/success_rate",
+        "eval/success_rate_ci_low",
+        "eval/bolt_box_satisfaction",
+        "eval/bolt_box_satisfaction_ci_high",
+    ):
+        assert key in metrics, key
+    assert _steps(client, r.info.run_id, "train/fps") == [1024, 2048]  # per batch, step = frames
+    assert evaluation["eval/episodes"] == 4
+    assert r.data.params["algo.total_frames"] == "2048"
+    assert r.data.params["bolt.specs.0.sentence"] == "go to a box"
+    assert r.data.tags["rbp.plugin.envs.babyai"].startswith("rbp-babyai==")
+    assert r.data.tags["rbp.plugin.translators.cfg"].startswith("rbp-cfg==")
+    assert "rbp.git_commit" in r.data.tags
+    paths = artifact_paths(client, r.info.run_id)
+    for path in (
+        "config.yaml",
+        "bolts/box/translation.json",
+        "bolts/box/rule0_dfa.svg",
+        "learning_curve.png",
+        "eval.gif",
+        "checkpoints/last.pt",
+    ):
+        assert path in paths, (path, paths)
+    local = Path(client.download_artifacts(r.info.run_id, "bolts/box/translation.json", str(tmp_path)))
+    record = json.loads(local.read_text())
+    rule = record["rules"][0]
+    assert rule["sentence"] == "go to a box"
+    assert parse(rule["formula"]) == parse("F at_box")
+    assert rule["derivation"], rule
+
+
+def _wait_for_checkpoint(path: Path, proc: subprocess.Popen, update: int, timeout: float = 120) -> None:
+    start = time.time()
+    while time.time() - start < timeout:
+        if proc.poll() is not None:
+            raise AssertionError(f"rbp-train ended early:\n{proc.stderr.read()}")
+        if path.is_file():
+            try:
+                if torch.load(path, weights_only=False)["update"] >= update:
+                    return
+            except Exception:  # being replaced right now
+                pass
+        time.sleep(0.2)
+    raise AssertionError("no checkpoint in time")
+
+
+def test_killed_run_resumes_into_the_same_mlflow_run(store, tmp_path):
+    out = tmp_path / "run"
+    args = [
+        RBP_TRAIN,
+        *CORRIDOR,
+        STEP_BACK,
+        f"logger.tracking_uri={store}",
+        f"hydra.run.dir={out}",
+        "algo.total_frames=5120000",
+        "checkpoint.every=2",
+        "eval.episodes=4",
+    ]
+    proc = subprocess.Popen(
+        args, cwd=tmp_path, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    last = out / "checkpoints" / "last.pt"
+    try:
+        _wait_for_checkpoint(last, proc, update=4)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    state = torch.load(last, weights_only=False)
+    client, r = only_run(store)
+    assert r.info.status == "RUNNING"  # killed: nobody closed it
+    logged = _steps(client, r.info.run_id, "train/fps")
+    # MLflow has every batch up to the checkpoint, except those a kill between the checkpoint's save and
+    # its flush kept back; the checkpoint carries those
+    pending = [s for k, _, _, s in state["pending_metrics"] if k == "train/fps"]
+    assert sorted(set(logged) | set(pending)) == [512 * (i + 1) for i in range(state["update"])]
+
+    final = state["frames"] + 3 * 512
+    done = subprocess.run(
+        [RBP_TRAIN, f"resume={out}", f"algo.total_frames={final}", "progress=false"],
+        cwd=tmp_path,
+        env=ENV,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "(resumed)" in done.stdout
+    client, r = only_run(store)  # still one run
+    assert r.info.status == "FINISHED"
+    steps = _steps(client, r.info.run_id, "train/fps")
+    assert steps == [512 * (i + 1) for i in range(final // 512)]  # no gap, no duplicate
+    assert _steps(client, r.info.run_id, "train/bolt_back_satisfaction")[-1] == final
+    assert client.get_metric_history(r.info.run_id, "eval/success_rate")[0].step == final
+
+
+def _train_eval(make_cfg, tmp_path, *overrides):
+    cfg = make_cfg(*CORRIDOR, STEP_BACK, "algo.total_frames=6144", "seed=3", *overrides)
+    return run(cfg)
+
+
+def test_bolt_satisfaction_rises_well_above_the_vanilla_agents(make_cfg, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    # the vanilla agent sees the same automaton state but earns no bolt reward
+    vanilla = _train_eval(make_cfg, tmp_path, "bolt.reward=0.0", "logger.experiment_name=vanilla")
+    bolted = _train_eval(make_cfg, tmp_path, "bolt.reward=1.0", "logger.experiment_name=bolted")
+    assert vanilla["eval/success_rate"] == 1.0 and bolted["eval/success_rate"] == 1.0
+    assert vanilla["eval/bolt_back_satisfaction"] <= 0.2
+    assert bolted["eval/bolt_back_satisfaction"] >= 0.9
+
+
+def test_sweep_groups_runs_under_a_parent(store, tmp_path):
+    done = subprocess.run(
+        [
+            RBP_TRAIN,
+            "-m",
+            *CORRIDOR,
+            "algo.total_frames=1024",
+            "eval.episodes=0",
+            "seed=1,2",
+            f"logger.tracking_uri={store}",
+            f"hydra.sweep.dir={tmp_path / 'sweep'}",
+        ],
+        cwd=tmp_path,
+        env=ENV,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    client = MlflowClient(store)
+    exp = client.get_experiment_by_name("rbplatform")
+    runs = client.search_runs([exp.experiment_id])
+    parents = [r for r in runs if r.data.tags.get("rbp.role") == "sweep"]
+    children = [r for r in runs if r.data.tags.get("rbp.role") != "sweep"]
+    assert len(parents) == 1 and len(children) == 2
+    assert {r.data.params["seed"] for r in children} == {"1", "2"}
+    for child in children:
+        assert child.data.tags["mlflow.parentRunId"] == parents[0].info.run_id
+        assert child.data.tags["rbp.sweep"] == parents[0].data.tags["rbp.sweep"]
+        assert child.info.status == "FINISHED"
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["env.plugin=nope"], "no plugin named 'nope' in group 'rbplatform.envs'"),
+        (
+            ["bolt.specs=[{name: b}]"],
+            "bolt 'b' (bolt.specs[0]): give either a sentence (English) or a formula",
+        ),
+        (["bolt.specs=[{name: b, formula: 'F a', colour: red}]"], "unknown keys ['colour']"),
+        (["bolt.specs=[{name: b, formula: 'F at_nowhere'}]"], "unknown fluent 'at_nowhere'"),
+        (["algo.minibatch_size=300"], "algo.minibatch_size=300 must divide algo.frames_per_batch=512"),
+        (["algo.total_frames=???"], "missing value for algo.total_frames"),
+    ],
+)
+def test_config_errors_are_one_clear_message(make_cfg, tmp_path, monkeypatch, overrides, message):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(RbpError) as err:
+        run(make_cfg(*CORRIDOR, *overrides))
+    assert message in str(err.value)
+
+
+def test_unknown_group_option_names_the_options(make_cfg):
+    with pytest.raises(MissingConfigException) as err:
+        make_cfg("env=nope")
+    assert "Could not find 'env/nope'" in str(err.value)
+
+
+def test_command_line_error_is_one_line_without_traceback(tmp_path):
+    unknown_plugin = subprocess.run(
+        [RBP_TRAIN, *CORRIDOR, "agent.plugin=mpl", f"logger.tracking_uri=sqlite:///{tmp_path}/m.db"],
+        cwd=tmp_path,
+        env=ENV,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert unknown_plugin.returncode == 2
+    assert "Traceback" not in unknown_plugin.stderr
+    assert unknown_plugin.stderr.strip().splitlines()[-1] == (
+        "rbp-train: error: no plugin named 'mpl' in group 'rbplatform.agents'; did you mean 'mlp'? "
+        "(available: babyai, mlp)"
+    )

@@ -1,0 +1,109 @@
+"""Exact behaviour of the small parts: episode statistics, intervals, flattening, the shared-forward memo."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+from tensordict import TensorDict
+
+from rbplatform.agents.base import SharedForward
+from rbplatform.train.artifacts import _cube_label
+from rbplatform.train.config import flatten
+from rbplatform.train.stats import EpisodeStats, wilson_interval
+
+
+def _batch(reward, done, success, bolt_reward=None, satisfied=None):
+    n, t = len(reward), len(reward[0])
+    nxt = {
+        "reward": torch.tensor(reward, dtype=torch.float32).unsqueeze(-1),
+        "done": torch.tensor(done).unsqueeze(-1),
+        "success": torch.tensor(success).unsqueeze(-1),
+    }
+    if bolt_reward is not None:
+        nxt["bolt_reward"] = torch.tensor(bolt_reward, dtype=torch.float32)
+        nxt["bolt_satisfied"] = torch.tensor(satisfied)
+    return TensorDict({"next": TensorDict(nxt, [n, t])}, [n, t])
+
+
+def test_episode_stats_carry_returns_across_batches():
+    stats = EpisodeStats(n_bolts=1)
+    # env 0 ends at t=1 of batch 1 and again at t=0 of batch 2; env 1 runs through both
+    b1 = _batch(
+        reward=[[0.0, 1.5], [0.5, 0.0]],
+        done=[[False, True], [False, False]],
+        success=[[False, True], [False, False]],
+        bolt_reward=[[[0.0], [0.5]], [[0.5], [0.0]]],
+        satisfied=[[[False], [True]], [[False], [False]]],
+    )
+    ep = stats.update(b1)
+    assert len(ep) == 1
+    assert ep.env_return.tolist() == [1.0]  # 1.5 total minus 0.5 from the bolt
+    assert ep.bolt_return.tolist() == [[0.5]]
+    assert ep.length.tolist() == [2]
+    assert ep.success.tolist() == [True]
+    assert ep.bolt_satisfied.tolist() == [[True]]
+    b2 = _batch(
+        reward=[[0.0, 0.0], [0.0, 2.0]],
+        done=[[True, False], [False, True]],
+        success=[[False, False], [False, False]],
+        bolt_reward=[[[0.0], [0.0]], [[0.0], [1.0]]],
+        satisfied=[[[False], [False]], [[False], [True]]],
+    )
+    ep = stats.update(b2)
+    assert ep.length.tolist() == [1, 4]
+    assert ep.env_return.tolist() == [0.0, 1.0]  # env 1: (0.5 + 2.0) - (0.5 + 1.0)
+    assert ep.bolt_satisfied.tolist() == [[False], [True]]
+    assert ep.bolt_possible.tolist() == [[True], [True]]
+
+
+def test_wilson_interval():
+    low, high = wilson_interval(10, 10)
+    assert high == 1.0 and low == pytest.approx(0.7225, abs=1e-4)
+    low, high = wilson_interval(50, 100)
+    assert low == pytest.approx(0.4038, abs=1e-4) and high == pytest.approx(0.5962, abs=1e-4)
+    assert all(math.isnan(x) for x in wilson_interval(0, 0))
+
+
+def test_flatten_config():
+    data = {"a": {"b": 1, "c": []}, "specs": [{"name": "x"}, 3], "e": {}}
+    assert dict(flatten(data)) == {"a.b": 1, "a.c": "[]", "specs.0.name": "x", "specs.1": 3, "e": "{}"}
+
+
+def test_cube_labels_merge_valuations():
+    atoms = ["a", "b"]
+    assert _cube_label(atoms, {0, 1, 2, 3}) == "true"
+    assert _cube_label(atoms, {1, 3}) == "a"
+    assert _cube_label(atoms, {0}) == "!a & !b"
+    assert _cube_label(atoms, {0, 3}) == "!a & !b | a & b"
+
+
+def test_shared_forward_reuses_only_an_identical_pass():
+    calls = []
+
+    class Net(torch.nn.Module):
+        def __init__(self):
+            super().__init__()
+            self.lin = torch.nn.Linear(3, 2)
+
+        def forward(self, x):
+            calls.append(1)
+            out = self.lin(x)
+            return out, out.sum(-1, keepdim=True)
+
+    shared = SharedForward(Net())
+    x = torch.randn(4, 3)
+    a = shared(x)
+    b = shared(x)
+    assert len(calls) == 1 and a[1] is b[1]  # the critic reuses the actor's pass
+    shared(x.clone())
+    assert len(calls) == 2  # other tensors: a fresh pass
+    with torch.no_grad():
+        shared.network.lin.weight.add_(1.0)
+    c = shared(x)
+    assert len(calls) == 3  # the parameters changed
+    assert torch.allclose(c[0], shared.network(x)[0])
+    x.mul_(2.0)
+    shared(x)
+    assert len(calls) == 5  # the input was modified in place (one more call above for the check)
