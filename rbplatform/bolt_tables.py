@@ -5,7 +5,7 @@ Layout. Rules are laid out in *slots*, ``R`` per bolt (bolts with fewer rules ge
 (state q, valuation v, episode end e) with e = 0 running, 1 truncated, 2 terminated; the row holds what that
 transition contributes to its bolt:
 
-    [q' * stride (the rule's digit of the bolt state), reward, 1 - accepting(q'), dead(q'), stop]
+    [q' * stride (the rule's digit of the bolt state), reward, accepting(q'), dead(q'), stop]
 
 A step is then: look up each slot's row base from the bolt states (a decode table), add the valuations
 (one matmul of the fluents) and the end code, gather the rows of all slots at once and sum them per bolt
@@ -26,7 +26,7 @@ import torch
 from rbplatform.bolts import Bolt, MultiBolt, RuleAutomaton
 
 N_COLUMNS = 5
-_STATE, _REWARD, _REJECTING, _DEAD, _STOP = range(N_COLUMNS)
+_STATE, _REWARD, _ACCEPTING, _DEAD, _STOP = range(N_COLUMNS)
 ENDS = 3  # running, truncated, terminated
 NUMPY_FLOATS = {torch.float16: np.float16, torch.float32: np.float32, torch.float64: np.float64}
 EYE_MAX = 512  # up to this many states a one-hot is a row lookup
@@ -70,7 +70,7 @@ def rule_rows(auto: RuleAutomaton, bolt: Bolt, reward: float, stride: int) -> np
     for end in range(ENDS):
         rows[:, :, end, _REWARD] = step + if_done * (end >= 1) + if_terminated * (end == 2)
     rows[..., _STATE] = (table * stride)[..., None]
-    rows[..., _REJECTING] = (~acc2)[..., None]
+    rows[..., _ACCEPTING] = acc2[..., None]
     rows[..., _DEAD] = dead2[..., None]
     rows[..., _STOP] = stop[..., None]
     return rows.reshape(-1, N_COLUMNS)
@@ -139,6 +139,9 @@ class BoltTables(torch.nn.Module):
                 aggregate[first + _STOP, 4 * n_bolts] = 1.0
 
         self.n_bolts = n_bolts
+        # satisfied: every rule accepts; violated: some rule is dead; stop: some rule stopped the episode
+        rule_counts = np.array([len(b.rules) for b in bolts], dtype=np.float64)
+        thresholds = np.concatenate([rule_counts - 0.5, np.full(n_bolts + 1, 0.5)])
         self.onehot_size = int(sizes.sum())
         self._eye = np.eye(self.onehot_size, dtype=np.float32) if self.onehot_size <= EYE_MAX else None
         self.can_stop = any(b.terminate_on_violation for b in bolts)
@@ -148,9 +151,10 @@ class BoltTables(torch.nn.Module):
             "decode": decode_table,
             "state_offset": state_offset,
             "aggregate": aggregate,
+            "thresholds": thresholds,
         }
         for name, array in self._np.items():
-            dtype = torch.float64 if name in ("pack", "columns", "aggregate") else torch.int64
+            dtype = torch.float64 if name in ("pack", "columns", "aggregate", "thresholds") else torch.int64
             self.register_buffer(name, torch.tensor(array, dtype=dtype))
         initial = [b.initial for b in bolts]
         satisfied0 = [all(a.accepting[a.initial] for a in b.automata) for b in bolts]
@@ -185,7 +189,8 @@ class BoltTables(torch.nn.Module):
         t, n = self._np, self.n_bolts
         st = state.numpy()
         lead = st.shape[:-1]
-        base = t["decode"][st + t["state_offset"]].reshape(*lead, -1)
+        one_bolt = n == 1  # its states index the decode table directly
+        base = t["decode"][st[..., 0]] if one_bolt else t["decode"][st + t["state_offset"]].reshape(*lead, -1)
         end = done.numpy().astype(np.int64) + terminated.numpy()
         rows = base + fluents.numpy() @ t["pack"]
         out = t["columns"][rows + end].reshape(*lead, -1) @ t["aggregate"]
@@ -197,14 +202,15 @@ class BoltTables(torch.nn.Module):
         new_state = out[..., :n].astype(np.int64)
         rewards = out[..., n : 2 * n].astype(NUMPY_FLOATS.get(dtype, np.float64))
         total = rewards.sum(-1, keepdims=True) if n > 1 else rewards
+        flags = torch.from_numpy(out[..., 2 * n :] > t["thresholds"])
         return BoltStep(
             state=torch.from_numpy(new_state),
             onehot=torch.from_numpy(self._onehot_numpy(new_state)),
             reward=torch.from_numpy(rewards).to(dtype),
             total=torch.from_numpy(total).to(dtype),
-            satisfied=torch.from_numpy(out[..., 2 * n : 3 * n] == 0),
-            violated=torch.from_numpy(out[..., 3 * n : 4 * n] > 0),
-            stop=torch.from_numpy(out[..., 4 * n :] > 0),
+            satisfied=flags[..., :n],
+            violated=flags[..., n : 2 * n],
+            stop=flags[..., 2 * n :],
         )
 
     def _step_torch(self, state, fluents, done, terminated, dtype) -> BoltStep:
@@ -224,9 +230,9 @@ class BoltTables(torch.nn.Module):
             onehot=self.onehot(new_state),
             reward=rewards,
             total=rewards.sum(-1, keepdim=True),
-            satisfied=out[..., 2 * n : 3 * n] == 0,
-            violated=out[..., 3 * n : 4 * n] > 0,
-            stop=out[..., 4 * n :] > 0,
+            satisfied=(flags := out[..., 2 * n :] > self.thresholds)[..., :n],
+            violated=flags[..., n : 2 * n],
+            stop=flags[..., 2 * n :],
         )
 
     def _onehot_numpy(self, state: np.ndarray) -> np.ndarray:

@@ -70,12 +70,28 @@ class BoltTransform(Transform):
         super().__init__(in_keys=[fluents_key], out_keys=list(OUT_KEYS))
         self.multibolt = as_multibolt(bolts)
         self.tables = self.multibolt.tables()
+        # the hot path reads a plain attribute, not nn.Module's __getattr__ for a child module
+        object.__setattr__(self, "_tables", self.tables)
         self.fluents_key = fluents_key
         self.keep_fluents = keep_fluents
 
     @property
     def num_bolts(self) -> int:
         return len(self.multibolt)
+
+    def _apply(
+        self, fn, *args, **kwargs
+    ):  # .to(device) replaces the buffers: keep the plain reference in step
+        out = super()._apply(fn, *args, **kwargs)
+        object.__setattr__(self, "_tables", self.tables)
+        return out
+
+    def inv(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """Nothing to invert. The input is passed on as is (``Transform.inv`` would copy it, ~30 µs a step);
+        it is copied only when ``TransformedEnv`` is about to edit it (partial steps)."""
+        if "_step" in tensordict.keys():  # noqa: SIM118 (a TensorDict has no __contains__)
+            return tensordict.clone(False)
+        return tensordict
 
     @property
     def _reward_dtype(self) -> torch.dtype:
@@ -94,14 +110,15 @@ class BoltTransform(Transform):
                 f"BoltTransform: the environment wrote no {self.fluents_key!r}; build it with "
                 "fluents=bolt.fluent_factory() (or use rbplatform.transform.make_env)"
             )
+        tables = self._tables
         state = tensordict.get(STATE_KEY, None)
         if state is None:  # a step from a tensordict that never saw reset: the automata are at q0
-            state = self.tables.initial.expand(*fluents.shape[:-1], self.num_bolts)
+            state = tables.initial.expand(*fluents.shape[:-1], tables.n_bolts)
         done = next_tensordict.get("done")
         terminated = next_tensordict.get("terminated", done)
         reward = next_tensordict.get("reward")
-        out = self.tables.step(state, fluents, done, terminated, reward.dtype)
-        if self.tables.can_stop:
+        out = tables.step(state, fluents, done, terminated, reward.dtype)
+        if tables.can_stop:
             next_tensordict.set("done", done | out.stop)
             next_tensordict.set("terminated", terminated | out.stop)
         _put(next_tensordict, "reward", reward + out.total)
