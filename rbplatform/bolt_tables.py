@@ -12,8 +12,10 @@ A step is then: look up each slot's row base from the bolt states (a decode tabl
 with a second matmul. Everything a reward mode needs — shaping potentials, terminal rewards, the violation
 penalty, termination — was folded into the rows when the tables were built.
 
-On CPU the same arrays are stepped through numpy (a few microseconds for a batch of 16, which keeps the
-transform within its overhead budget); on other devices through the torch buffers.
+On CPU the same arrays are stepped through numpy; on other devices through the torch buffers. When the
+bolts are small enough (:data:`PRODUCT_MAX_ROWS`), CPU steps take a shorter road still: every bolt's whole
+step — next product state, reward, flags — is tabulated over (bolt state, valuation of its atoms, end) by
+running the rule tables above on all combinations at once, so that a step is one gather per output.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ _STATE, _REWARD, _ACCEPTING, _DEAD, _STOP = range(N_COLUMNS)
 ENDS = 3  # running, truncated, terminated
 NUMPY_FLOATS = {torch.float16: np.float16, torch.float32: np.float32, torch.float64: np.float64}
 EYE_MAX = 512  # up to this many states a one-hot is a row lookup
+PRODUCT_MAX_ROWS = 1 << 20  # tabulate whole bolt steps when all bolts need at most this many rows
 
 
 def rule_rows(auto: RuleAutomaton, bolt: Bolt, reward: float, stride: int) -> np.ndarray:
@@ -99,7 +102,7 @@ class BoltStep:
 class BoltTables(torch.nn.Module):
     """The stacked tables of a :class:`~rbplatform.bolts.MultiBolt` (see the module docstring)."""
 
-    def __init__(self, multibolt: MultiBolt):
+    def __init__(self, multibolt: MultiBolt, *, product: bool = True):
         super().__init__()
         self.multibolt = multibolt
         bolts = multibolt.bolts
@@ -162,6 +165,47 @@ class BoltTables(torch.nn.Module):
         self.register_buffer("initial", torch.tensor(initial, dtype=torch.int64))
         self.register_buffer("initial_satisfied", torch.tensor(satisfied0, dtype=torch.bool))
         self.register_buffer("initial_violated", torch.tensor(violated0, dtype=torch.bool))
+        rows = sum(b.num_states * 2 ** len(b.atoms) * ENDS for b in bolts)
+        self._product = (
+            self._tabulate_bolt_steps(atom_index) if product and rows <= PRODUCT_MAX_ROWS else None
+        )
+
+    def _tabulate_bolt_steps(self, atom_index: dict[str, int]) -> dict[str, np.ndarray]:
+        """Each bolt's step at every (state, valuation, end), computed by its own rule tables."""
+        bolts = self.multibolt.bolts
+        pack = np.zeros((len(atom_index), len(bolts)), dtype=np.int64)
+        states, rewards, flags, width, offset, row = [], [], [], [], [], 0
+        for b, bolt in enumerate(bolts):
+            k = len(bolt.atoms)
+            grid = np.stack(
+                np.meshgrid(np.arange(bolt.num_states), np.arange(2**k), np.arange(ENDS), indexing="ij"), -1
+            ).reshape(-1, 3)
+            fluents = (grid[:, 1:2] >> np.arange(k)) & 1 == 1  # bit j = bolt.atoms[j]
+            ends = grid[:, 2:3]
+            out = BoltTables(MultiBolt([bolt]), product=False)._step_numpy(
+                torch.from_numpy(grid[:, :1].copy()),
+                torch.from_numpy(fluents),
+                torch.from_numpy(ends >= 1),
+                torch.from_numpy(ends == 2),
+                torch.float64,
+            )
+            states.append(out.state[:, 0].numpy())
+            rewards.append(out.reward[:, 0].numpy())
+            flags.append(torch.stack([out.satisfied[:, 0], out.violated[:, 0], out.stop[:, 0]], -1).numpy())
+            for j, atom in enumerate(bolt.atoms):
+                pack[atom_index[atom], b] = ENDS << j
+            width.append(2**k * ENDS)
+            offset.append(row)
+            row += len(grid)
+        return {
+            "pack": pack,
+            "width": np.array(width, dtype=np.int64),
+            "offset": np.array(offset, dtype=np.int64),
+            "state": np.concatenate(states),
+            "reward": np.concatenate(rewards),
+            "reward32": np.concatenate(rewards).astype(np.float32),
+            "flags": np.concatenate(flags),
+        }
 
     def step(
         self,
@@ -181,9 +225,36 @@ class BoltTables(torch.nn.Module):
             done = torch.zeros((*state.shape[:-1], 1), dtype=torch.bool, device=state.device)
         if terminated is None:
             terminated = done
-        if state.device.type == "cpu":
-            return self._step_numpy(state, fluents, done, terminated, dtype)
-        return self._step_torch(state, fluents, done, terminated, dtype)
+        if state.device.type != "cpu":
+            return self._step_torch(state, fluents, done, terminated, dtype)
+        if self._product is not None:
+            return self._step_product(state, fluents, done, terminated, dtype)
+        return self._step_numpy(state, fluents, done, terminated, dtype)
+
+    def _step_product(self, state, fluents, done, terminated, dtype) -> BoltStep:
+        p = self._product
+        # index of (state, valuation, end) per bolt; end = done + terminated (bools add as 0/1)
+        base = state.numpy() * p["width"] + fluents.numpy() @ p["pack"]
+        if self.n_bolts > 1:
+            base += p["offset"]
+        index = base + done.numpy() + terminated.numpy()
+        flags = p["flags"][index]  # [..., n_bolts, 3]: satisfied, violated, stop
+        stop = flags[..., 2].any(-1, keepdims=True)
+        if self.can_stop and stop.any():  # a bolt ended these episodes: every bolt sees a termination
+            index = np.where(stop, base + 2, index)
+            flags = p["flags"][index]
+        new_state = p["state"][index]
+        rewards = p["reward32"][index] if dtype == torch.float32 else p["reward"][index]
+        total = torch.from_numpy(rewards.sum(-1, keepdims=True) if self.n_bolts > 1 else rewards)
+        return BoltStep(
+            state=torch.from_numpy(new_state),
+            onehot=torch.from_numpy(self._onehot_numpy(new_state)),
+            reward=torch.from_numpy(rewards).to(dtype),
+            total=total.to(dtype),
+            satisfied=torch.from_numpy(flags[..., 0]),
+            violated=torch.from_numpy(flags[..., 1]),
+            stop=torch.from_numpy(stop),
+        )
 
     def _step_numpy(self, state, fluents, done, terminated, dtype) -> BoltStep:
         t, n = self._np, self.n_bolts
@@ -236,10 +307,11 @@ class BoltTables(torch.nn.Module):
         )
 
     def _onehot_numpy(self, state: np.ndarray) -> np.ndarray:
+        if self._eye is not None and self.n_bolts == 1:
+            return self._eye[state[..., 0]]
         index = state + self._np["state_offset"]
         if self._eye is not None:
-            rows = self._eye[index]
-            return rows[..., 0, :] if self.n_bolts == 1 else rows.sum(-2)
+            return self._eye[index].sum(-2)
         out = np.zeros((*state.shape[:-1], self.onehot_size), dtype=np.float32)
         np.put_along_axis(out, index, 1.0, axis=-1)
         return out

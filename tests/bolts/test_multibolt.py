@@ -90,21 +90,34 @@ def test_bolts_side_by_side_reward_independently() -> None:
         assert [r[b] for r in together.rewards] == [r[0] for r in alone.rewards]
 
 
-def test_numpy_and_torch_paths_agree_on_a_batch() -> None:
-    tables = MultiBolt(bolts()).tables()
+@pytest.mark.parametrize("stop", [False, True])
+def test_the_three_stepping_paths_agree_on_a_batch(stop) -> None:
+    """Tabulated bolt steps (CPU fast path), rule tables in numpy, rule tables in torch (other devices)."""
+    group = bolts()
+    if stop:
+        group[1] = Bolt(
+            [(FORMULAS["until"], 2.0)], violation=-1.0, terminate_on_violation=True, name="second"
+        )
+    tables = MultiBolt(group).tables()
+    assert tables._product is not None
     gen = torch.Generator().manual_seed(0)
     batch = (4, 5)
     state = tables.initial.expand(*batch, 3).clone()
+    stopped = 0
     for step in range(30):
         fluents = torch.rand(*batch, 3, generator=gen) > 0.5
         done = torch.rand(*batch, 1, generator=gen) > 0.8
         terminated = done & (torch.rand(*batch, 1, generator=gen) > 0.5)
-        fast = tables._step_numpy(state, fluents, done, terminated, torch.float32)
-        slow = tables._step_torch(state, fluents, done, terminated, torch.float32)
+        product = tables._step_product(state, fluents, done, terminated, torch.float32)
+        rules = tables._step_numpy(state, fluents, done, terminated, torch.float32)
+        on_device = tables._step_torch(state, fluents, done, terminated, torch.float32)
         for name in ("state", "onehot", "reward", "total", "satisfied", "violated", "stop"):
-            assert torch.equal(getattr(fast, name), getattr(slow, name)), (step, name)
-        assert fast.onehot.sum(-1).eq(3).all()
-        state = torch.where(done, tables.initial, fast.state)
+            assert torch.equal(getattr(product, name), getattr(rules, name)), (step, name)
+            assert torch.equal(getattr(rules, name), getattr(on_device, name)), (step, name)
+        assert product.onehot.sum(-1).eq(3).all()
+        stopped += int(product.stop.sum())
+        state = torch.where(done | product.stop, tables.initial, product.state)
+    assert (stopped > 0) == stop
 
 
 def test_onehot_concatenates_the_bolts_one_hots() -> None:
