@@ -83,6 +83,7 @@ class _Derivatives:
         self.ff = self.bdd.leaf(terms.false_state)
         self._delta: dict[Term, int] = {}
         self._delta_state: dict[State, int] = {}
+        self._delta_cube: dict[frozenset[Term], int] = {}
         self._modal: dict[tuple, int] = {}
         self._strip: dict[Term, Term] = {}
         self._and: dict[int, int] = {}
@@ -156,28 +157,46 @@ class _Derivatives:
         r = self._delta_state.get(st)
         if r is not None:
             return r
-        r = self.ff
-        bdd, terms = self.bdd, self.terms
-        var, value = bdd.var, bdd.value
-        for cube in st.cubes:
-            # letter-independent successors (X φ, ...) are merged in one go; the rest by conj
-            fixed: list[State] = []
-            varying: list[int] = []
-            for t in sorted(cube, key=_term_id):
-                d = self.delta(t)
-                if var[d] == LEAF:
-                    fixed.append(value[d])
-                else:
-                    varying.append(d)
-            c = self.bdd.leaf(terms.state_and_all(fixed)) if fixed else self.tt
-            for d in varying:
-                if c == self.ff:
+        cubes = list(st.cubes)
+        if len(cubes) == 1:
+            r = self.delta_cube(cubes[0])
+        elif not cubes:
+            r = self.ff
+        else:  # factor out the terms every cube shares: (C & D1) | (C & D2) = C & (D1 | D2)
+            common = frozenset.intersection(*cubes)
+            rest = self.ff
+            for cube in cubes:
+                rest = self.disj(rest, self.delta_cube(cube - common) if common else self.delta_cube(cube))
+                if rest == self.tt:
                     break
-                c = self.conj(c, d)
-            r = self.disj(r, c)
-            if r == self.tt:
-                break
+            r = self.conj(self.delta_cube(common), rest) if common else rest
         self._delta_state[st] = r
+        return r
+
+    def delta_cube(self, cube: frozenset[Term]) -> int:
+        """``&`` of the derivatives of the terms of a cube (memoized per cube)."""
+        r = self._delta_cube.get(cube)
+        if r is not None:
+            return r
+        bdd = self.bdd
+        var, value = bdd.var, bdd.value
+        # letter-independent successors (X φ, ...) are merged in one go; the rest by conj
+        fixed: list[State] = []
+        varying: list[int] = []
+        for t in cube:  # any order: the diagrams and states are canonical
+            d = self.delta(t)
+            if var[d] == LEAF:
+                fixed.append(value[d])
+            else:
+                varying.append(d)
+        r = self.tt
+        for d in varying:
+            r = self.conj(r, d)
+            if r == self.ff:
+                break
+        if fixed and r != self.ff:
+            r = self.conj(r, bdd.leaf(self.terms.state_and_all(fixed)))
+        self._delta_cube[cube] = r
         return r
 
     def delta(self, t: Term) -> int:
@@ -522,4 +541,10 @@ def _quotient(states, roots, block, sig, entries, atoms, terms: Terms) -> DFA:
     labels = None
     if len(order) <= MAX_LABELLED_STATES:
         labels = [terms.show_state(states[rep[b]]) for b in order]
-    return DFA(atoms, node_var, node_lo, node_hi, out_roots, accepting, initial=0, labels=labels)
+    dfa = DFA(atoms, node_var, node_lo, node_hi, out_roots, accepting, initial=0, labels=labels)
+    # a state that can never accept is equivalent to false, so if false was reached its block is the
+    # only dead state (else the DFA finds its dead states itself)
+    false_block = next((b for i, b in enumerate(block) if not states[i].cubes), None)
+    if false_block in number:
+        dfa.__dict__["dead"] = (number[false_block],)
+    return dfa

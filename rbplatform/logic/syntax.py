@@ -390,7 +390,8 @@ def _nnf_regex(r: Regex, memo: dict) -> Regex:
 
 
 def simplify(f: Formula) -> Formula:
-    """Cheap, equivalence-preserving rewrites: constants, double negation, idempotence, ``F F``, ``G G``."""
+    """Cheap rewrites that preserve the truth at every position (so on every trace, the empty one too):
+    constants, double negation, idempotence, ``F F``, ``G G``, ``true U b``, ``false R b``."""
     return _simplify(f, {})
 
 
@@ -425,20 +426,22 @@ def _simplify(f: Formula, memo: dict) -> Formula:
             out = true
         elif a is true:
             out = b
+    # only rewrites that also hold at the end position (reachable inside <ρ>/[ρ], and the empty trace):
+    # F true, G false, a U true, a R false, false U b, true R b differ from their "obvious" forms there
     elif op in (EVENTUALLY, ALWAYS):
         (a,) = args
-        if a.op == op or a in (true, false):
+        if a.op == op or a is (false if op == EVENTUALLY else true):
             out = a
     elif op == UNTIL:
         a, b = args
-        if b in (true, false) or a is false:
-            out = b
+        if b is false:
+            out = false
         elif a is true:
             out = F(b)
     elif op == RELEASE:
         a, b = args
-        if b in (true, false) or a is true:
-            out = b
+        if b is true:
+            out = true
         elif a is false:
             out = G(b)
     memo[f] = out

@@ -30,10 +30,11 @@ _NAMES = {NEXT: "X", WNEXT: "WX", EVENTUALLY: "F", ALWAYS: "G"}
 class Term:
     """One interned node; ``id`` orders children canonically, ``end`` is the truth at the end position."""
 
-    __slots__ = ("a", "b", "end", "id", "op")
+    __slots__ = ("a", "b", "end", "id", "ng", "op")
 
     def __init__(self, op: int, a, b, ident: int, end: bool):
         self.op, self.a, self.b, self.id, self.end = op, a, b, ident, end
+        self.ng: Term | None = None  # the negation, once computed
 
     def __repr__(self) -> str:
         return f"Term({self.id})"
@@ -215,6 +216,7 @@ class Terms:
             raise AssertionError(f"no negation of term op {op}")
         self._neg[t.id] = n
         self._neg[n.id] = t
+        t.ng, n.ng = n, t
         return n
 
     # ------------------------------------------------------------------------------------- states
@@ -287,6 +289,14 @@ class Terms:
         """The conjunction of several states; single cubes are merged at once."""
         if len(parts) == 1:
             return parts[0]
+        false = self.false_state
+        if any(st is false for st in parts):
+            return false
+        parts = [st for st in parts if st is not self.true_state]
+        if not parts:
+            return self.true_state
+        if len(parts) == 1:
+            return parts[0]
         if all(len(st.cubes) == 1 for st in parts):
             atoms: set[Term] = set()
             for st in parts:
@@ -302,25 +312,38 @@ class Terms:
         """A reduced cube of the conjunction of ``atoms``, or None if it is false."""
         neg = self.neg
         for x in atoms:
-            if neg(x) in atoms:
+            n = x.ng
+            if (n if n is not None else neg(x)) in atoms:
                 return None
         if len(atoms) <= 1:
             return frozenset(atoms)
+        by_op: dict[int, list[Term]] = {}
+        for x in atoms:
+            by_op.setdefault(x.op, []).append(x)
+        checks = [
+            (weaker, stronger)
+            for q, weaker in by_op.items()
+            for p in _IMPLIERS[q]
+            if (stronger := by_op.get(p)) is not None
+        ]
+        if not checks:
+            return frozenset(atoms)
         implies, known = self.implies, self._implies
-        items = sorted(atoms, key=_by_id)
         drop: set[Term] = set()
-        may = _MAY_IMPLY
-        for x in items:
-            xid, xop = x.id, x.op
-            for y in items:
-                if y is x or y in drop or (y.op, xop) not in may:
+        for weaker, stronger in checks:
+            for x in weaker:
+                if x in drop:
                     continue
-                r = known.get(y.id << 32 | xid)
-                if r is None:
-                    r = implies(y, x)
-                if r:
-                    drop.add(x)
-                    break
+                xid = x.id
+                for y in stronger:
+                    if y is x or y in drop:
+                        continue
+                    r = known.get(y.id << 32 | xid)
+                    if r is None:
+                        r = implies(y, x)
+                    if r:
+                        drop.add(x)
+                        break
         return frozenset(atoms - drop) if drop else frozenset(atoms)
 
     def _merge_cubes(self, c: frozenset, d: frozenset) -> frozenset | None:
@@ -332,10 +355,17 @@ class Terms:
         only_c, only_d = c - d, d - c
         neg, implies, known = self.neg, self.implies, self._implies
         for x in only_c:
-            if neg(x) in only_d:
+            n = x.ng
+            if (n if n is not None else neg(x)) in only_d:
                 return None
         drop = set()
         may = _MAY_IMPLY
+        ops_c = {x.op for x in only_c}
+        ops_d = {y.op for y in only_d}
+        if not any((p, q) in may for p in ops_c for q in ops_d) and not any(
+            (p, q) in may for p in ops_d for q in ops_c
+        ):
+            return c | d
         for x in only_c:
             xid, xop = x.id, x.op
             for y in only_d:
@@ -378,7 +408,8 @@ class Terms:
         if d <= c:
             return True
         implies = self.implies
-        return all(y in c or any(implies(x, y) for x in c) for y in d)
+        only_c = c - d
+        return all(any(implies(x, y) for x in only_c) for y in d - c)
 
     def show_state(self, st: State) -> str:
         if not st.cubes:
@@ -561,23 +592,32 @@ class Terms:
 
 
 def _may_imply_table() -> frozenset[tuple[int, int]]:
-    """The (op of p, op of q) pairs for which a cube checks whether p implies q (see ``_imp_rules``).
+    """The (op of p, op of q) pairs for which ``_imp_rules`` can prove that p implies q.
 
     Pairs of strong nexts are left out on purpose: ``X p & X q`` with ``p -> q`` is rare, and checking
     every pair of pending ``X`` obligations dominated bounded-response formulas."""
     ops = range(RSTAR + 1)
-    anything = {AND, OR, EVENTUALLY, UNTIL, RELEASE, TT, NEND}
     pairs = set()
     for p in ops:
         for q in ops:
-            general = q in anything or p in (AND, OR, FF, END, ALWAYS, RELEASE)
-            nexts = (q == WNEXT and p in (NEXT, WNEXT)) or (q == NLAST and p == NEXT)
-            if general or nexts:
+            if q in (AND, OR, EVENTUALLY, UNTIL, RELEASE, TT, NEND) or p in (AND, OR, FF, END):
+                ok = True
+            elif q == ALWAYS:
+                ok = p in (ALWAYS, RELEASE)
+            elif q == WNEXT:
+                ok = p in (NEXT, WNEXT)
+            elif q in (NEXT, NLAST):
+                ok = False
+            else:  # an atom, last, a modality: only ``G p -> p`` and ``p' R p -> p`` apply
+                ok = p in (ALWAYS, RELEASE)
+            if ok:
                 pairs.add((p, q))
     return frozenset(pairs)
 
 
 _MAY_IMPLY = _may_imply_table()
+# for each op of q, the ops of p that may imply it
+_IMPLIERS = {q: tuple(p for p in range(RSTAR + 1) if (p, q) in _MAY_IMPLY) for q in range(RSTAR + 1)}
 
 
 def _by_id(t: Term) -> int:

@@ -179,10 +179,10 @@ def test_nnf_is_equivalent_on_every_trace_and_negates_only_atoms(f):
 
 @settings(max_examples=150, deadline=None)
 @given(formulas())
-def test_simplify_is_equivalent_on_non_empty_traces(f):
+def test_simplify_is_equivalent_on_every_trace(f):
     g = simplify(f)
     assert g.size <= f.size
-    assert all(evaluate(f, t) == evaluate(g, t) for t in TRACES if t)
+    assert all(evaluate(f, t) == evaluate(g, t) for t in TRACES)
 
 
 def test_simplify_examples():
@@ -190,4 +190,5 @@ def test_simplify_examples():
     assert simplify(parse("!!a | false")) is a
     assert simplify(parse("F F a")) is parse("F a")
     assert simplify(parse("true U b")) is parse("F b")
-    assert simplify(parse("G (a & false)")) is s.false
+    assert simplify(parse("G (a & false)")) is parse("G false")  # G false holds on the empty trace
+    assert simplify(parse("F (a & false) | b U false")) is s.false
