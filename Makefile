@@ -17,9 +17,11 @@ $(STAMP): pyproject.toml constraints.txt $(wildcard plugins/*/pyproject.toml)
 	$(PY) -m pip install -q -c constraints.txt -e ".[test,dev,parallel]" $(addprefix -e ,$(PLUGIN_DIRS))
 	@touch $@
 
+# a restraining bolt from English ("go to a box and immediately open it") on BabyAI-GoToRedBall, 100K frames
 demo: setup
 	$(VENV)/bin/rbp plugins
-	$(VENV)/bin/rbp-train
+	$(VENV)/bin/rbp-train experiment=demo
+	@echo "See the run: make dashboard, then open http://127.0.0.1:5000 (experiment 'demo')"
 
 test: setup
 	$(PY) -m pytest -n 2 --durations=15

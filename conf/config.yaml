@@ -4,7 +4,7 @@
 defaults:
   - _self_
   - env: babyai
-  - translator: cfg
+  - translator: lambda
   - fluents: babyai
   - bolt: none
   - agent: babyai

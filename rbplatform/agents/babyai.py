@@ -34,12 +34,13 @@ class CellBagOfWords(nn.Module):
 
     def __init__(self, channels: int):
         super().__init__()
-        self.embedding = nn.Embedding(3 * _CELL_VALUES, channels)
+        self.embedding = nn.EmbeddingBag(3 * _CELL_VALUES, channels, mode="sum")
         self.register_buffer("offsets", torch.arange(3) * _CELL_VALUES, persistent=False)
 
     def forward(self, image: torch.Tensor) -> torch.Tensor:
         ids = image.long().clamp_(0, _CELL_VALUES - 1) + self.offsets
-        return self.embedding(ids).sum(-2).permute(0, 3, 1, 2)
+        out = self.embedding(ids.reshape(-1, 3))
+        return out.reshape(*image.shape[:-1], -1).permute(0, 3, 1, 2)
 
 
 class FiLM(nn.Module):
@@ -56,7 +57,11 @@ class FiLM(nn.Module):
 
 
 class InstructionGRU(nn.Module):
-    """A GRU over instruction token ids (0 = padding); the state after the last real token."""
+    """A GRU over instruction token ids (0 = padding); the state after the last real token.
+
+    A batch holds few distinct missions (one per level sample at most), so the GRU reads each distinct
+    mission once and the result is scattered back to the rows.
+    """
 
     def __init__(self, vocab_size: int, word_dim: int, hidden: int):
         super().__init__()
@@ -65,11 +70,15 @@ class InstructionGRU(nn.Module):
         self.vocab_size = vocab_size
 
     def forward(self, tokens: torch.Tensor) -> torch.Tensor:
-        lengths = (tokens != 0).sum(-1)
-        tokens = tokens[:, : max(int(lengths.max()), 1)]  # missions are padded far beyond their length
-        outputs, _ = self.gru(self.embedding(tokens.clamp(0, self.vocab_size - 1)))
-        last = lengths.clamp(min=1) - 1
-        return outputs[torch.arange(tokens.shape[0], device=tokens.device), last]
+        length = max(int((tokens != 0).sum(-1).max()), 1)  # missions are padded far beyond their length
+        tokens = tokens[:, :length]
+        if bool((tokens == tokens[:1]).all()):  # one mission for the whole batch (most levels)
+            distinct, rows = tokens[:1], torch.zeros(tokens.shape[0], dtype=torch.long, device=tokens.device)
+        else:
+            distinct, rows = torch.unique(tokens, dim=0, return_inverse=True)
+        outputs, _ = self.gru(self.embedding(distinct.clamp(0, self.vocab_size - 1)))
+        last = (distinct != 0).sum(-1).clamp(min=1) - 1
+        return outputs[torch.arange(distinct.shape[0], device=tokens.device), last][rows]
 
 
 class BabyAINetwork(nn.Module):
@@ -88,9 +97,11 @@ class BabyAINetwork(nn.Module):
         embedding_dim: int = 128,
     ):
         super().__init__()
-        self.cells = CellBagOfWords(channels)
-        # one convolution at full resolution, then FiLM at 3x3 (the view pooled 2x2): cheap on a CPU
-        self.stem = nn.Sequential(nn.Conv2d(channels, channels, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2))
+        # the cells embedded in channels/2, one 2x2 convolution (7x7 -> 6x6) and a 2x2 max-pool, then FiLM at
+        # 3x3: cheap enough for a CPU
+        self.stem = nn.Sequential(
+            CellBagOfWords(channels // 2), nn.Conv2d(channels // 2, channels, 2), nn.ReLU(), nn.MaxPool2d(2)
+        )
         self.text = InstructionGRU(vocab_size, word_dim, text_dim)
         self.films = nn.ModuleList(FiLM(channels, text_dim) for _ in range(film_layers))
         self.project = nn.Sequential(nn.Flatten(), nn.Linear(channels * 9, embedding_dim), nn.ReLU())
@@ -106,7 +117,7 @@ class BabyAINetwork(nn.Module):
 
     def forward(self, image: torch.Tensor, mission: torch.Tensor, *automaton: torch.Tensor):
         batch = image.shape[:-3]
-        x = self.stem(self.cells(image.reshape(-1, *image.shape[-3:])))
+        x = self.stem(image.reshape(-1, *image.shape[-3:]))
         text = self.text(mission.reshape(-1, mission.shape[-1]))
         for film in self.films:
             x = film(x, text)
