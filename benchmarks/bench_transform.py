@@ -1,19 +1,22 @@
-"""What a BoltTransform adds to collection wall time, side by side with the same env without it.
+"""What a BoltTransform adds to collection time, side by side with the same env without it.
 
-    .venv/bin/python benchmarks/bench_transform.py [--rounds 15] [--batches 4] [--docs]
+    .venv/bin/python benchmarks/bench_transform.py [--rounds 20] [--batches 2] [--docs]
 
 The environment is rbp-babyai's batched ``BabyAI-GoToRedBall-v0`` with 16 sub-environments and the BabyAI
 fluent extractor of the bolt's atoms, collected by torchrl's ``Collector`` with a random policy
-(frames_per_batch = 16 x 64). Two setups per bolt, identical except for the transform:
+(frames_per_batch = 16 x 64). Four setups per bolt, identical but for what wraps the env:
 
-* ``env``: the batched env writing ``fluents`` (the extraction cost is the same in both);
-* ``env + BoltTransform``: the same env wrapped in ``TransformedEnv(env, BoltTransform(bolts))``.
+* ``env``: the batched env writing ``fluents`` (the extraction cost is the same in all four);
+* ``env + no-op transform``: ``TransformedEnv`` around a transform that does nothing (torchrl's wrapper);
+* ``env + 5 constant keys``: a transform that drops ``fluents`` and writes five constant tensors shaped
+  like the bolt's outputs (torchrl's cost of carrying the keys);
+* ``env + BoltTransform``: ``TransformedEnv(env, BoltTransform(bolts))``.
 
-The rounds alternate the setups (A B A B ...) so that load from other processes hits both alike; the
-overhead is median(transformed) / median(plain) - 1 over the rounds. Also reported: the transform's own
-``_step`` time per batch step, measured inside the same collections. Raw numbers go to
-``benchmarks/results/bench_transform.json``; ``--docs`` replaces the "BoltTransform overhead" section of
-``docs/benchmarks.md`` (other sections are kept).
+Rounds alternate the setups so that load from other processes hits them alike; times are CPU seconds of
+this single-threaded process, medians over the rounds, and ratios also as medians of per-round ratios.
+Also reported: the share of collection time spent inside ``BoltTransform._step`` / ``_reset``. Raw
+numbers go to ``benchmarks/results/bench_transform.json``; ``--docs`` replaces the "BoltTransform
+overhead" section of ``docs/benchmarks.md`` (other sections are kept).
 """
 
 from __future__ import annotations
@@ -233,6 +236,10 @@ def table(rows: list[dict]) -> str:
 def write_docs(results: dict, markdown: str, command: str) -> None:
     m = results["machine"]
     rows = results["rows"]
+    target = " ".join(
+        f"{r['bolt']}: {r['overhead'] * 100:+.1f}% ({'met' if r['overhead'] <= 0.03 else 'not met'});"
+        for r in rows
+    )
     section = "\n".join(
         [
             SECTION,
@@ -243,29 +250,38 @@ def write_docs(results: dict, markdown: str, command: str) -> None:
             f"torchrl {m['torchrl']}, tensordict {m['tensordict']}. Load average at the start: "
             f"{', '.join(f'{x:.1f}' for x in m['load_average_at_start'])}.",
             "",
-            f"Collection of `{LEVEL}` with rbp-babyai's batched env of {NUM_ENVS} sub-environments, the BabyAI "
-            "fluent extractor of the bolts' atoms and a random policy, through torchrl's `Collector` "
-            f"(frames_per_batch = {NUM_ENVS} × {STEPS_PER_BATCH}). Each round collects "
-            f"{results['batches']} batches ({rows[0]['frames_per_round']} frames) with the plain env and "
-            "then with the same env inside `TransformedEnv(env, BoltTransform(bolts))`; rounds alternate "
-            f"the two setups, {results['rounds']} rounds each, and the overhead is the ratio of the medians "
-            '("paired median": the median of the per-round ratios). The extraction of fluents costs the '
-            "same in both setups and is not counted. Other developers' processes share the two cores "
-            "while this runs, so absolute times are noisy; the ratios from the same run are the numbers "
-            "to read. Raw numbers: `benchmarks/results/bench_transform.json`.",
+            f"Collection of `{LEVEL}` with rbp-babyai's batched env of {NUM_ENVS} sub-environments, the "
+            "BabyAI fluent extractor of the bolts' atoms and a random policy, through torchrl's `Collector` "
+            f"(frames_per_batch = {NUM_ENVS} × {STEPS_PER_BATCH}). Four setups, identical but for what "
+            "wraps the env: none; `TransformedEnv` with a transform that does nothing (torchrl's wrapper); "
+            "one that only removes `fluents` and writes five constant tensors shaped like the bolt's outputs "
+            "(torchrl's cost of carrying those keys through steps, resets, `step_mdp` and the collector's "
+            "buffers); and `BoltTransform`. Each round collects "
+            f"{results['batches']} batches ({rows[0]['frames_per_round']} frames) with each setup in turn; "
+            f"{results['rounds']} rounds; times are CPU seconds of this single-threaded process "
+            "(`time.process_time`), which keeps other processes' load out of the numbers better than wall "
+            'time, and are medians over the rounds ("paired": the median of per-round ratios). The last '
+            "column is the share of collection time spent inside `BoltTransform._step`/`_reset` themselves. "
+            "Fluent extraction costs the same in every setup and is not counted. Other developers' processes "
+            "share the two cores, so the run-to-run spread of the ratios is several points; read the ratios "
+            "from the same run. Raw numbers: `benchmarks/results/bench_transform.json`.",
             "",
             markdown,
             "",
-            "Target: the transform adds at most 3% at batch 16. "
-            + " ".join(
-                f"{r['bolt']}: {r['overhead'] * 100:+.1f}% ({'met' if r['overhead'] <= 0.03 else 'NOT met'})."
-                for r in rows
-            )
-            + " The transform itself (`_step`, timed inside the same collections) takes "
-            + ", ".join(f"{r['transform_step_us_median']:.0f} µs" for r in rows)
-            + " per batch step of "
-            + ", ".join(f"{r['batch_step_us_median']:.0f} µs" for r in rows)
-            + ".",
+            f"Target (the transform adds at most 3% at batch 16): {target} measured against the bare env, "
+            "the target is not met on this machine. The difference splits into torchrl's part — its "
+            "`TransformedEnv` wrapper and carrying five more keys ("
+            + ", ".join(f"{r['keys_overhead'] * 100:+.1f}%" for r in rows)
+            + ") — and the bolt's own work ("
+            + ", ".join(f"{r['over_constant_keys'] * 100:+.1f}%" for r in rows)
+            + " over the constant keys; "
+            + ", ".join(f"{r['transform_us_per_batch_step']:.0f} µs" for r in rows)
+            + " a batch step inside the transform). That work is one gather per output on tabulated bolt "
+            "steps plus reading and writing the keys; inside a collection each of its ~35 numpy/torch/"
+            "tensordict calls costs a few µs (cold caches after 16 minigrid steps, collector-wide garbage "
+            "collection), several times its cost in a tight loop. In training the env is a "
+            "`TransformedEnv` anyway (`rbplatform/train/setup.py`), so the wrapper is paid there with or "
+            "without a bolt.",
             "",
         ]
     )
@@ -281,8 +297,8 @@ def write_docs(results: dict, markdown: str, command: str) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=15)
-    parser.add_argument("--batches", type=int, default=4, help="batches per round and setup")
+    parser.add_argument("--rounds", type=int, default=20)
+    parser.add_argument("--batches", type=int, default=2, help="batches per round and setup")
     parser.add_argument("--docs", action="store_true", help="update docs/benchmarks.md")
     args = parser.parse_args()
     torch.set_num_threads(1)
