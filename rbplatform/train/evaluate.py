@@ -31,6 +31,7 @@ class Evaluation:
 
     success: np.ndarray  # bool [episodes]
     bolt_satisfied: np.ndarray  # bool [episodes, n_bolts]
+    bolt_possible: np.ndarray  # bool [episodes, n_bolts]: the level held the objects the bolt names
     env_return: np.ndarray
     length: np.ndarray
     bolt_names: list[str]
@@ -49,6 +50,12 @@ class Evaluation:
             out.update(_rate(f"{prefix}bolt_satisfaction", self.bolt_satisfied.all(-1)))
             for i, name in enumerate(self.bolt_names):
                 out.update(_rate(f"{prefix}bolt_{name}_satisfaction", self.bolt_satisfied[:, i]))
+                possible = self.bolt_possible[:, i]
+                if not possible.all():
+                    out[f"{prefix}bolt_{name}_possible"] = float(possible.mean())
+                    out.update(
+                        _rate(f"{prefix}bolt_{name}_satisfaction_possible", self.bolt_satisfied[possible, i])
+                    )
         return out
 
     def report(self) -> str:
@@ -57,6 +64,7 @@ class Evaluation:
         lines = [f"{len(self.success)} episodes, {mode} actions, mean length {m['episode_length']:.1f}"]
         keys = ["success_rate"] + (["bolt_satisfaction"] if self.bolt_names else [])
         keys += [f"bolt_{n}_satisfaction" for n in self.bolt_names]
+        keys += [f"bolt_{n}_satisfaction_possible" for n in self.bolt_names if f"bolt_{n}_possible" in m]
         for k in keys:
             lines.append(f"  {k:<32} {m[k]:.3f}  [95% CI {m[k + '_ci_low']:.3f}, {m[k + '_ci_high']:.3f}]")
         return "\n".join(lines)
@@ -126,8 +134,12 @@ def run_episodes(
             for i in ended.nonzero().flatten().tolist():
                 if done_count[i] < quota[i]:
                     sat = nxt["bolt_satisfied"][i].reshape(-1).numpy() if n_bolts else np.zeros(0, bool)
+                    if n_bolts and "bolt_possible" in nxt:
+                        possible = nxt["bolt_possible"][i].reshape(-1).numpy()
+                    else:
+                        possible = np.ones(n_bolts, bool)
                     success = bool(nxt["success"][i].reshape(-1)[0])
-                    outcomes.append((i, success, sat, float(ret[i]), int(length[i])))
+                    outcomes.append((i, success, sat, float(ret[i]), int(length[i]), possible))
                     if recording and i == 0 and done_count[0] < record:
                         frames.append(
                             _caption(pov_frame(nxt["image"][0].numpy()), "success" if success else "end")
@@ -139,6 +151,7 @@ def run_episodes(
     return Evaluation(
         success=np.array([o[1] for o in outcomes], dtype=bool),
         bolt_satisfied=np.array([o[2] for o in outcomes], dtype=bool).reshape(len(outcomes), n_bolts),
+        bolt_possible=np.array([o[5] for o in outcomes], dtype=bool).reshape(len(outcomes), n_bolts),
         env_return=np.array([o[3] for o in outcomes]),
         length=np.array([o[4] for o in outcomes]),
         bolt_names=bolt_names,

@@ -60,7 +60,9 @@ def batch_metrics(
     }
     if bolt_names:
         sat = episodes.bolt_satisfied.float()
-        metrics["train/bolt_satisfaction"] = sat.mean().item()
+        metrics["train/bolt_satisfaction"] = (
+            episodes.bolt_satisfied.all(-1).float().mean().item()
+        )  # every bolt
         metrics["train/bolt_reward"] = episodes.bolt_return.sum(-1).mean().item()
         for i, name in enumerate(bolt_names):
             metrics[f"train/bolt_{name}_satisfaction"] = sat[:, i].mean().item()
