@@ -245,12 +245,15 @@ class BoltTables(torch.nn.Module):
             flags = p["flags"][index]
         new_state = p["state"][index]
         rewards = p["reward32"][index] if dtype == torch.float32 else p["reward"][index]
-        total = torch.from_numpy(rewards.sum(-1, keepdims=True) if self.n_bolts > 1 else rewards)
+        reward = torch.from_numpy(rewards)
+        total = torch.from_numpy(rewards.sum(-1, keepdims=True)) if self.n_bolts > 1 else reward
+        if reward.dtype != dtype:
+            reward, total = reward.to(dtype), total.to(dtype)
         return BoltStep(
             state=torch.from_numpy(new_state),
             onehot=torch.from_numpy(self._onehot_numpy(new_state)),
-            reward=torch.from_numpy(rewards).to(dtype),
-            total=total.to(dtype),
+            reward=reward,
+            total=total,
             satisfied=torch.from_numpy(flags[..., 0]),
             violated=torch.from_numpy(flags[..., 1]),
             stop=torch.from_numpy(stop),

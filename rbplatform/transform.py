@@ -39,16 +39,15 @@ VIOLATED_KEY = "bolt_violated"
 OUT_KEYS = (STATE_KEY, ONEHOT_KEY, REWARD_KEY, SATISFIED_KEY, VIOLATED_KEY)
 
 
-def _put(td: TensorDictBase, key: str, value: torch.Tensor) -> None:
-    """``td.set`` without re-validating a value whose batch shape and device we built to match.
+def _writer(td: TensorDictBase, device: torch.device):
+    """``td.set`` without re-validating values whose batch shape and device we built to match.
 
     torchrl writes its own step outputs the same way (``_set_str(..., validated=True)``); the per-key
-    validation of ``set`` would otherwise cost more than stepping the automata.
+    validation of ``set`` would otherwise cost as much as stepping the automata.
     """
-    if type(td) is TensorDict and (td.device is None or td.device == value.device):
-        td._set_str(key, value, inplace=False, validated=True)
-    else:
-        td.set(key, value)
+    if type(td) is TensorDict and (td.device is None or td.device == device):
+        return lambda key, value: td._set_str(key, value, inplace=False, validated=True)
+    return td.set
 
 
 class BoltTransform(Transform):
@@ -121,12 +120,13 @@ class BoltTransform(Transform):
         if tables.can_stop:
             next_tensordict.set("done", done | out.stop)
             next_tensordict.set("terminated", terminated | out.stop)
-        _put(next_tensordict, "reward", reward + out.total)
-        _put(next_tensordict, STATE_KEY, out.state)
-        _put(next_tensordict, ONEHOT_KEY, out.onehot)
-        _put(next_tensordict, REWARD_KEY, out.reward)
-        _put(next_tensordict, SATISFIED_KEY, out.satisfied)
-        _put(next_tensordict, VIOLATED_KEY, out.violated)
+        put = _writer(next_tensordict, reward.device)
+        put("reward", reward + out.total)
+        put(STATE_KEY, out.state)
+        put(ONEHOT_KEY, out.onehot)
+        put(REWARD_KEY, out.reward)
+        put(SATISFIED_KEY, out.satisfied)
+        put(VIOLATED_KEY, out.violated)
         return next_tensordict
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
@@ -134,17 +134,28 @@ class BoltTransform(Transform):
         # not being reset keep their values (torchrl merges reset output under the `_reset` mask).
         if not self.keep_fluents:
             tensordict_reset.pop(self.fluents_key, None)
-        shape = (*tensordict_reset.batch_size, self.num_bolts)
-        t = self.tables
-        state = t.initial.expand(shape).clone()
-        reward = tensordict_reset.get("reward", None)  # envs rarely write one at reset
-        dtype = reward.dtype if reward is not None else self._reward_dtype
-        tensordict_reset.set(STATE_KEY, state)
-        tensordict_reset.set(ONEHOT_KEY, t.onehot(state))
-        tensordict_reset.set(REWARD_KEY, torch.zeros(shape, dtype=dtype, device=state.device))
-        tensordict_reset.set(SATISFIED_KEY, t.initial_satisfied.expand(shape).clone())
-        tensordict_reset.set(VIOLATED_KEY, t.initial_violated.expand(shape).clone())
+        template = self._reset_values(tensordict_reset.batch_size)
+        put = _writer(tensordict_reset, template[STATE_KEY].device)
+        for key, value in template.items():
+            put(key, value.clone())
         return tensordict_reset
+
+    def _reset_values(self, batch_size: torch.Size) -> dict[str, torch.Tensor]:
+        """The five outputs at reset (q0 everywhere), built once per batch shape and device."""
+        t = self._tables
+        key = (tuple(batch_size), t.initial.device)
+        cache = self.__dict__.setdefault("_reset_cache", {})
+        if key not in cache:
+            shape = (*batch_size, t.n_bolts)
+            state = t.initial.expand(shape).clone()
+            cache[key] = {
+                STATE_KEY: state,
+                ONEHOT_KEY: t.onehot(state),
+                REWARD_KEY: torch.zeros(shape, dtype=self._reward_dtype, device=state.device),
+                SATISFIED_KEY: t.initial_satisfied.expand(shape).clone(),
+                VIOLATED_KEY: t.initial_violated.expand(shape).clone(),
+            }
+        return cache[key]
 
     def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
         raise BoltError("BoltTransform steps automata inside an environment; use it in a TransformedEnv")
