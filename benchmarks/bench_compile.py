@@ -43,6 +43,7 @@ DOCS = ROOT / "docs" / "benchmarks.md"
 SECTION = "## Logic compiler"
 RANDOM = "random formulas"
 QUICK_SIZES = {"random formulas": (4, 8)}
+SKIPPED = "skipped (timed out at a smaller n)"
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -57,18 +58,26 @@ def _alarm(_signum, _frame):
     raise _Timeout
 
 
-def _worker_ours(cells: list[list[str]], timeout: float) -> list[dict]:
+def _worker_ours(cells: list[dict], skip: list[int], timeout: float) -> list[dict]:
+    import gc
+
     import torch
 
     torch.set_num_threads(1)
     from rbplatform.logic import compile_dfa
 
+    compile_dfa("warm_up U (up & X warm_up)")  # one-time start-up (grammar tables), not per formula
     signal.signal(signal.SIGALRM, _alarm)
-    results = []
-    for texts in cells:
+    results: list[dict] = []
+    timed_out: set[str] = set()
+    for index, cell in enumerate(cells):
+        if index in skip or cell["family"] in timed_out:
+            results.append({"error": SKIPPED})
+            continue
         seconds, states = [], []
         try:
-            for text in texts:
+            for text in cell["texts"]:
+                gc.collect()
                 signal.setitimer(signal.ITIMER_REAL, timeout)
                 start = time.perf_counter()
                 dfa = compile_dfa(text)
@@ -77,7 +86,8 @@ def _worker_ours(cells: list[list[str]], timeout: float) -> list[dict]:
                 states.append(int(dfa.num_states))
             results.append({"seconds": sum(seconds), "states": states})
         except _Timeout:
-            results.append({"error": f"timeout ({timeout:g} s)"})
+            timed_out.add(cell["family"])
+            results.append({"error": f"timeout ({timeout:g} s)", "limit_s": timeout})
         except Exception as exc:
             signal.setitimer(signal.ITIMER_REAL, 0)
             results.append({"error": f"{type(exc).__name__}: {exc}"[:200]})
@@ -104,7 +114,7 @@ def _worker_ltlf2dfa(texts: list[str], repeats: int) -> dict:
 def _worker_main(kind: str) -> None:
     job = json.load(sys.stdin)
     if kind == "ours":
-        out = _worker_ours(job["cells"], job["timeout"])
+        out = _worker_ours(job["cells"], job["skip"], job["timeout"])
     else:
         try:
             out = _worker_ltlf2dfa(job["texts"], job["repeats"])
@@ -117,14 +127,13 @@ def _worker_main(kind: str) -> None:
 # The three contenders
 
 
-def time_ours(cells: list[list[str]], repeats: int, timeout: float) -> list[dict]:
-    """Per cell: the runs (one per fresh worker process), states, or the first error."""
-    runs: list[list[float]] = [[] for _ in cells]
-    states: list[list[int] | None] = [None] * len(cells)
-    errors: list[str | None] = [None] * len(cells)
+def time_ours(cells: list[dict], repeats: int, timeout: float) -> list[dict]:
+    """Per cell: the runs (one per fresh worker process) and states, or the first error."""
+    results: list[dict] = [{"runs": []} for _ in cells]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     for _ in range(repeats):
-        job = json.dumps({"cells": cells, "timeout": timeout})
+        skip = [i for i, r in enumerate(results) if "error" in r]
+        job = json.dumps({"cells": cells, "skip": skip, "timeout": timeout})
         done = subprocess.run(
             [sys.executable, __file__, "--worker", "ours"],
             input=job,
@@ -135,16 +144,14 @@ def time_ours(cells: list[list[str]], repeats: int, timeout: float) -> list[dict
         )
         if done.returncode != 0:
             raise SystemExit(f"the compiler's worker failed:\n{done.stderr[-3000:]}")
-        for i, result in enumerate(json.loads(done.stdout)):
-            if "error" in result:
-                errors[i] = errors[i] or result["error"]
+        for result, out in zip(results, json.loads(done.stdout), strict=True):
+            if "error" in out:
+                if "error" not in result:
+                    result.update({k: v for k, v in out.items()})
             else:
-                runs[i].append(result["seconds"])
-                states[i] = result["states"]
-    return [
-        {"runs": r, "states": s, "error": e if not r else None}
-        for r, s, e in zip(runs, states, errors, strict=True)
-    ]
+                result["runs"].append(out["seconds"])
+                result["states"] = out["states"]
+    return results
 
 
 def time_mona(texts: list[str], repeats: int, timeout: float) -> dict:
@@ -212,7 +219,8 @@ def median(runs: list[float]) -> float | None:
 
 def run(args) -> dict:
     cells = cells_to_run(args.quick)
-    ours = time_ours([[gen.to_ours(t) for t in c["trees"]] for c in cells], args.repeats, args.timeout)
+    jobs = [{"family": c["family"], "texts": [gen.to_ours(t) for t in c["trees"]]} for c in cells]
+    ours = time_ours(jobs, args.repeats + 2, args.timeout)  # cheap: two more repeats
     given_up: dict[tuple[str, str], bool] = {}
     with tempfile.TemporaryDirectory(prefix="rbp-bench-ltlf2dfa-") as tmp:
         package_copy = _copy_ltlf2dfa(Path(tmp))
@@ -221,19 +229,20 @@ def run(args) -> dict:
             cell["ours"] = mine
             for tool in ("mona", "ltlf2dfa"):
                 if given_up.get((cell["family"], tool)):
-                    cell[tool] = {"runs": [], "error": "skipped (timed out at a smaller n)"}
+                    cell[tool] = {"runs": [], "error": SKIPPED}
                     continue
                 if tool == "mona":
                     cell[tool] = time_mona(texts, args.repeats, args.timeout)
                 else:
-                    cell[tool] = time_ltlf2dfa(texts, args.repeats, package_copy, args.timeout + 30)
+                    cell[tool] = time_ltlf2dfa(texts, args.repeats, package_copy, args.timeout)
                 if cell[tool].get("error", "").startswith("timeout"):
                     given_up[(cell["family"], tool)] = True
             print(_row(cell), file=sys.stderr, flush=True)
     for cell in cells:
         cell["formula"] = gen.to_ours(cell["trees"][0]) if cell["formulas"] == 1 else None
         del cell["trees"]
-    return {"machine": machine_facts(), "repeats": args.repeats, "timeout_s": args.timeout, "cells": cells}
+    facts = machine_facts() | {"load_average_at_end": os.getloadavg()}
+    return {"machine": facts, "repeats": args.repeats, "timeout_s": args.timeout, "cells": cells}
 
 
 def machine_facts() -> dict:
@@ -300,23 +309,49 @@ def table(results: dict) -> str:
 
 
 def summary(results: dict) -> list[str]:
-    """The issue's targets, measured: never slower than MONA; >= 100x and < 1 s at n=64 where linear."""
+    """The issue's targets, measured: never slower than MONA; >= 100x and n=64 under 1 s where linear."""
     lines = []
     for name in dict.fromkeys(cell["family"] for cell in results["cells"]):
-        ratios = []
-        slowest_64 = None
-        for cell in (c for c in results["cells"] if c["family"] == name):
-            mine, theirs = median(cell["ours"]["runs"]), median(cell["mona"].get("runs", []))
-            if mine is not None and theirs is not None:
-                ratios.append(theirs / mine)
-            if cell["n"] == 64 and mine is not None:
-                slowest_64 = mine
-        if ratios:
-            line = f"- {name}: MONA/ours from {min(ratios):.1f}x to {max(ratios):.0f}x where both finished"
-            if slowest_64 is not None:
-                line += f"; ours at n = 64: {slowest_64 * 1000:.0f} ms"
-            lines.append(line)
+        rows = [c for c in results["cells"] if c["family"] == name]
+        both = [
+            (c["n"], median(c["mona"]["runs"]) / median(c["ours"]["runs"]))
+            for c in rows
+            if c["ours"]["runs"] and c["mona"].get("runs")
+        ]
+        if not both:
+            continue
+        slower = [f"n = {n} ({r:.2f}x)" for n, r in both if r < 1]
+        line = f"- **{name}**: MONA/ours {min(r for _, r in both):.2g}x to {max(r for _, r in both):.3g}x"
+        line += f"; slower than MONA at {', '.join(slower)}" if slower else "; never slower than MONA"
+        if rows[0]["linear"]:
+            n_last, r_last = both[-1]
+            line += f"; {r_last:.0f}x at n = {n_last}, the largest n both finished"
+            at_64 = [median(c["ours"]["runs"]) for c in rows if c["n"] == 64 and c["ours"]["runs"]]
+            if at_64:
+                line += f"; ours at n = 64: {at_64[0] * 1000:.0f} ms"
+        lines.append(line + ".")
     return lines
+
+
+NOTES = """\
+The two cores are shared with other developers' processes while this ran (builds, tests, training), so
+absolute times are noisy; the three contenders ran one after the other on the same formulas in the same
+run, and the ratios are the numbers to read. Times are medians: {repeats_ours} repeats for ours, up to
+{repeats} for the others (one run once a run took over 5 s).
+
+- `ours`: `rbplatform.logic.compile_dfa(text)` (parse, derivatives, minimization), in a fresh process
+  per repeat (no cache survives), after one warm-up compile of an unrelated formula, with a garbage
+  collection before each formula.
+- `MONA`: the `mona -q -u -w` process alone on ltlf2dfa's MONA program (process start-up included,
+  about 2-3 ms; writing the program file is not).
+- `ltlf2dfa`: its parse + `to_dfa()` end to end (MONA, then its output parsing and sympy guard
+  simplification), in a subprocess importing a private copy of the package.
+- A timeout is {timeout:g} s for ours, MONA and the ltlf2dfa subprocess (its MONA call gives up at
+  30 s); the larger n of that family are then skipped for that tool. `> Nx` is the lower bound
+  timeout / ours.
+- Random formulas: five seeded formulas of n operators over five atoms per row (times and states
+  summed); `tests/logic/formula_gen.py` builds every family.
+- Raw numbers: `benchmarks/results/bench_compile.json`."""
 
 
 def write_docs(results: dict, markdown: str, command: str) -> None:
@@ -328,20 +363,15 @@ def write_docs(results: dict, markdown: str, command: str) -> None:
             f"Command: `{command}` ({m['date']}).",
             "",
             f"Machine: {m['cpu']}, {m['cores']} cores, Python {m['python']}, {m['platform']}; "
-            f"{m['mona']} (Debian), ltlf2dfa {m['ltlf2dfa']}. Load average at the start: "
-            f"{', '.join(f'{x:.1f}' for x in m['load_average_at_start'])}.",
+            f"{m['mona']} (Debian), ltlf2dfa {m['ltlf2dfa']}. Load average (1, 5, 15 min) at the start: "
+            f"{', '.join(f'{x:.1f}' for x in m['load_average_at_start'])}, at the end: "
+            f"{', '.join(f'{x:.1f}' for x in m['load_average_at_end'])}.",
             "",
-            "The two cores are shared with other developers' processes while this ran (builds, tests, "
-            "training), so absolute times are noisy; the three contenders ran one after the other on the "
-            "same formulas in the same run, and the ratios are the numbers to read. Times are medians of "
-            f"up to {results['repeats']} repeats (one run when a run took over 5 s). `ours` is "
-            "`rbplatform.logic.compile_dfa(text)` (parse + compile + minimize) in a fresh process per "
-            "repeat; `MONA` is the `mona -q -u -w` process alone on ltlf2dfa's MONA program (process "
-            "start-up included, about 2 ms); `ltlf2dfa` is its parse + `to_dfa()` end to end. A timeout "
-            f"is {results['timeout_s']:g} s for MONA and ltlf2dfa's own 30 s for `to_dfa()`; larger n of "
-            "that family are then skipped. Random formulas: five seeded formulas of n operators over "
-            "five atoms per row, times summed, states summed. Raw numbers: "
-            "`benchmarks/results/bench_compile.json`.",
+            NOTES.format(
+                repeats_ours=results["repeats"] + 2,
+                repeats=results["repeats"],
+                timeout=results["timeout_s"],
+            ),
             "",
             markdown,
             "",
