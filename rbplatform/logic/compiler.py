@@ -22,13 +22,17 @@ The construction is formula progression (derivatives) over a symbolic alphabet:
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+
+import numpy as np
 
 from rbplatform.errors import RbpError
 
 from . import syntax as s
-from .dfa import DFA
+from .dfa import DFA, _column_order
 from .mtbdd import LEAF, MTBDD
 from .parser import parse
 from .terms import (
@@ -63,6 +67,9 @@ from .terms import (
 
 DEFAULT_MAX_STATES = 100_000
 MAX_LABELLED_STATES = 1000  # bigger DFAs get no state labels (they are for people)
+# small alphabets are minimized on the dense table with numpy (same result, less Python per state)
+DENSE_MAX_ATOMS = 10
+DENSE_MAX_ENTRIES = 1 << 18
 
 
 class TooManyStatesError(RbpError):
@@ -341,16 +348,33 @@ def compile_dfa(
     :class:`TooManyStatesError` when more than ``max_states`` states are explored.
     """
     start = time.perf_counter()
-    f = parse(formula) if isinstance(formula, str) else formula
-    order = _resolve_atoms(f, atoms)
-    terms = Terms(order)
-    derivs = _Derivatives(terms)
-    initial = terms.state_of(terms.from_formula(s.nnf(f)))
-    states, roots = _explore(derivs, initial, max_states, f)
-    dfa = _minimize(derivs.bdd, states, roots, order, terms)
+    with no_gc():
+        f = parse(formula) if isinstance(formula, str) else formula
+        order = _resolve_atoms(f, atoms)
+        terms = Terms(order)
+        derivs = _Derivatives(terms)
+        initial = terms.state_of(terms.from_formula(s.nnf(f)))
+        states, roots = _explore(derivs, initial, max_states, f)
+        if len(order) <= DENSE_MAX_ATOMS and len(states) << len(order) <= DENSE_MAX_ENTRIES:
+            dfa = _minimize_dense(derivs.bdd, states, roots, order, terms)
+        else:
+            dfa = _minimize(derivs.bdd, states, roots, order, terms)
     dfa.formula = f
     dfa.compile_seconds = time.perf_counter() - start
     return dfa
+
+
+@contextlib.contextmanager
+def no_gc() -> Iterator[None]:
+    """Pause the cyclic garbage collector: the construction allocates millions of small acyclic objects,
+    and each full collection would also walk everything else the process holds (torch's objects)."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 def _explore(
@@ -547,4 +571,68 @@ def _quotient(states, roots, block, sig, entries, atoms, terms: Terms) -> DFA:
     false_block = next((b for i, b in enumerate(block) if not states[i].cubes), None)
     if false_block in number:
         dfa.__dict__["dead"] = (number[false_block],)
+    return dfa
+
+
+def _minimize_dense(bdd: MTBDD, states: list[State], roots: list[int], atoms, terms: Terms) -> DFA:
+    """Moore refinement on the dense table (numpy), for small alphabets; numbered like :func:`_quotient`."""
+    k = len(atoms)
+    width = 1 << k
+    var = np.asarray(bdd.var, dtype=np.int64)
+    lo = np.asarray(bdd.lo, dtype=np.int64)
+    hi = np.asarray(bdd.hi, dtype=np.int64)
+    leaf_state = np.full(len(bdd.var), -1, dtype=np.int64)
+    for i, st in enumerate(states):
+        node = bdd.leaf_node(st)
+        if node is not None:  # the initial state may never be a successor
+            leaf_state[node] = i
+    cur = np.repeat(np.asarray(roots, dtype=np.int64)[:, None], width, axis=1)
+    cols = np.arange(width, dtype=np.int64)[None, :]
+    for _ in range(k):
+        v = var[cur]
+        inner = v != LEAF
+        if not inner.any():
+            break
+        bit = (cols >> np.where(inner, v, 0)) & 1
+        cur = np.where(inner, np.where(bit == 1, hi[cur], lo[cur]), cur)
+    table = leaf_state[cur]
+    block = np.asarray([1 if st.end else 0 for st in states], dtype=np.int64)
+    count = len(np.unique(block))
+    while True:
+        # the signature (own block, block of each successor) folded column by column into dense ids
+        key = block
+        for j in range(width):
+            _, key = np.unique(key * count + block[table[:, j]], return_inverse=True)
+        block = key.reshape(-1)
+        new_count = int(block.max()) + 1
+        if new_count == count:
+            break
+        count = new_count
+    _, rep = np.unique(block, return_index=True)  # the first state of each block
+    quotient = block[table[rep]]  # [blocks, width], entries are blocks
+    perm = _column_order(k)
+    number = [-1] * count
+    first = int(block[0])
+    number[first] = 0
+    order = [first]
+    i = 0
+    while i < len(order):
+        for b in quotient[order[i]][perm].tolist():
+            if number[b] < 0:
+                number[b] = len(order)
+                order.append(b)
+        i += 1
+    renumber = np.asarray(number, dtype=np.int64)
+    dense = renumber[quotient[order]]
+    reps = [int(rep[b]) for b in order]
+    accepting = [j for j, s_ in enumerate(reps) if states[s_].end]
+    labels = [terms.show_state(states[s_]) for s_ in reps] if len(order) <= MAX_LABELLED_STATES else None
+    dfa = DFA._from_dense(atoms, dense, accepting, initial=0, labels=labels)
+    false = next((j for j, s_ in enumerate(reps) if not states[s_].cubes), None)
+    if false is None:
+        false_state = next((i for i, st in enumerate(states) if not st.cubes), None)
+        if false_state is not None:
+            false = number[int(block[false_state])]
+    if false is not None and false >= 0:
+        dfa.__dict__["dead"] = (false,)
     return dfa

@@ -12,6 +12,7 @@ state ``s``'s transition function.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable, Mapping, Sequence
 from functools import cached_property
 from typing import TYPE_CHECKING, Any
@@ -64,11 +65,36 @@ class DFA:
         labels: Sequence[str] | None = None,
     ):
         self.atoms: tuple[str, ...] = tuple(atoms)
+        self._set_symbolic(node_var, node_lo, node_hi, roots)
+        self.num_states = len(self.roots)
+        self._init_rest(accepting, initial, labels)
+
+    def _set_symbolic(self, node_var, node_lo, node_hi, roots) -> None:
         self.node_var = list(node_var)
         self.node_lo = list(node_lo)
         self.node_hi = list(node_hi)
         self.roots = list(roots)
-        self.num_states = len(self.roots)
+
+    def __getattr__(self, name: str):
+        # a DFA built from a dense table makes its decision diagrams on first use
+        if name in ("node_var", "node_lo", "node_hi", "roots") and "_dense" in self.__dict__:
+            self._set_symbolic(*_diagrams_of(self.__dict__["_dense"], len(self.atoms)))
+            return self.__dict__[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    @classmethod
+    def _from_dense(cls, atoms, table: np.ndarray, accepting, initial=0, labels=None) -> DFA:
+        """A DFA whose dense table is known (the diagrams are built from it when first needed)."""
+        self = cls.__new__(cls)
+        self.atoms = tuple(atoms)
+        table = np.ascontiguousarray(table, dtype=np.int64)
+        table.setflags(write=False)
+        self.__dict__["_dense"] = table
+        self.num_states = table.shape[0]
+        self._init_rest(accepting, initial, labels)
+        return self
+
+    def _init_rest(self, accepting, initial, labels) -> None:
         self.initial = int(initial)
         acc = sorted({int(a) for a in accepting})
         if acc and not (acc[0] >= 0 and acc[-1] < self.num_states):
@@ -146,6 +172,8 @@ class DFA:
     def next_state(self, state: int, letter: int | Iterable[str] | Mapping[str, bool]) -> int:
         """The successor of ``state`` on one letter: a valuation int, a set of true atoms, or a mapping."""
         v = letter if isinstance(letter, (int, np.integer)) else self.valuation(letter)
+        if "node_var" not in self.__dict__:
+            return int(self.__dict__["_dense"][state, v])
         r = self.roots[state]
         var, lo, hi = self.node_var, self.node_lo, self.node_hi
         while r >= 0:
@@ -180,7 +208,11 @@ class DFA:
         return frozenset(self.accepting)
 
     def successors(self, state: int) -> list[int]:
-        """The distinct successor states of ``state`` (in decision-diagram order)."""
+        """The distinct successor states of ``state`` (in decision-diagram order: the order of first
+        occurrence when letters are enumerated with ``atoms[0]`` as the most significant bit)."""
+        if "node_var" not in self.__dict__:
+            row = self.__dict__["_dense"][state][_column_order(self.num_atoms)]
+            return list(dict.fromkeys(row.tolist()))
         out: list[int] = []
         seen: set[int] = set()
         stack = [self.roots[state]]
@@ -475,3 +507,47 @@ class _Signature:
             out = a if a == b else self.unique.setdefault((d.node_var[r], a, b), len(self.unique))
             self.memo[r] = out
         return out
+
+
+@functools.cache
+def _column_order(k: int) -> np.ndarray:
+    """The valuations ``0 .. 2**k - 1`` sorted with bit 0 most significant (the diagrams' DFS order)."""
+    v = np.arange(1 << k, dtype=np.int64)
+    rev = np.zeros_like(v)
+    for i in range(k):
+        rev |= ((v >> i) & 1) << (k - 1 - i)
+    return np.argsort(rev, kind="stable")
+
+
+def _diagrams_of(table: np.ndarray, k: int) -> tuple[list[int], list[int], list[int], list[int]]:
+    """Reduced ordered decision diagrams (variable ``i`` = bit ``i``) for every row of a dense table."""
+    from .mtbdd import MTBDD
+
+    bdd = MTBDD()
+
+    def build(row: np.ndarray, var: int) -> int:  # row: the valuations with bits < var fixed
+        if var == k or (row == row[0]).all():
+            return bdd.leaf(int(row[0]))
+        return bdd.node(var, build(row[0::2], var + 1), build(row[1::2], var + 1))
+
+    roots = [build(row, 0) for row in table]
+    ref: dict[int, int] = {}
+    node_var: list[int] = []
+    node_lo: list[int] = []
+    node_hi: list[int] = []
+
+    def copy(n: int) -> int:
+        r = ref.get(n)
+        if r is None:
+            if bdd.is_leaf(n):
+                r = -1 - int(bdd.value[n])
+            else:
+                lo, hi = copy(bdd.lo[n]), copy(bdd.hi[n])
+                r = len(node_var)
+                node_var.append(bdd.var[n])
+                node_lo.append(lo)
+                node_hi.append(hi)
+            ref[n] = r
+        return r
+
+    return node_var, node_lo, node_hi, [copy(r) for r in roots]

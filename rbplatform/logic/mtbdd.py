@@ -35,6 +35,10 @@ class MTBDD:
             self._leaves[value] = n
         return n
 
+    def leaf_node(self, value: Hashable) -> int | None:
+        """The leaf of ``value`` if it exists (without making one)."""
+        return self._leaves.get(value)
+
     def node(self, var: int, lo: int, hi: int) -> int:
         if lo == hi:
             return lo

@@ -46,8 +46,16 @@ class FormulaSyntaxError(RbpError):
 
 @functools.cache
 def _parser() -> Lark:
+    import gc
+
     grammar = (Path(__file__).with_name("ltlf.lark")).read_text()
-    return Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=False, cache=True)
+    was_enabled = gc.isenabled()
+    gc.disable()  # loading the tables allocates many small objects; full collections would dominate
+    try:
+        return Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=False, cache=True)
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 def _describe(token_type: str, parser: Lark) -> str:

@@ -98,6 +98,13 @@ def product(
     ``labels`` name each state's component tuple (``"(0, 2)"``); :func:`product_states` gives them
     as ints.
     """
+    from .compiler import no_gc
+
+    with no_gc():
+        return _product(dfas, accept, atoms, minimize)
+
+
+def _product(dfas: Sequence[DFA], accept: Accept, atoms: Sequence[str] | None, minimize: bool) -> DFA:
     if not dfas:
         raise ValueError("product() needs at least one DFA")
     if accept == "all":
