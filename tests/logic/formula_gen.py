@@ -74,14 +74,17 @@ def random_formula(rng: random.Random, atoms: Sequence[str], size: int) -> Tree:
     return (rng.choice(BINARY), random_formula(rng, atoms, left), random_formula(rng, atoms, size - 1 - left))
 
 
-def random_formulas(seed: int, count: int, max_atoms: int = 5, max_size: int = 8) -> list[Tree]:
-    """``count`` random formulas from one seed: 1 to ``max_atoms`` atoms, 1 to ``max_size`` operators."""
+def random_formulas(
+    seed: int, count: int, max_atoms: int = 5, max_size: int = 8, min_size: int = 1
+) -> list[Tree]:
+    """``count`` random formulas from one seed: 1 to ``max_atoms`` atoms, ``min_size`` to ``max_size``
+    operators (at least one fewer than atoms)."""
     rng = random.Random(seed)
     pool = "abcde"[:max_atoms] if max_atoms <= 5 else [f"p{i}" for i in range(max_atoms)]
     formulas = []
     for _ in range(count):
         atoms = pool[: rng.randint(1, max_atoms)]
-        tree = random_formula(rng, atoms, rng.randint(max(1, len(atoms) - 1), max_size))
+        tree = random_formula(rng, atoms, rng.randint(max(min_size, len(atoms) - 1), max_size))
         formulas.append(_spread_atoms(tree, atoms, rng))
     return formulas
 

@@ -101,6 +101,10 @@ def test_random_formulas_agree_with_mona(seed):
     _check_all(trees)
 
 
+def test_larger_random_formulas_agree_with_mona():
+    _check_all(gen.random_formulas(99, 60, max_atoms=5, max_size=16, min_size=11))
+
+
 FAMILY_CASES = [(family.name, n) for family in gen.FAMILIES for n in family.test_sizes]
 
 
