@@ -224,6 +224,8 @@ class Bolt:
         self.gamma = float(gamma)
         self.shaping_base = shaping_base
         self.atoms = tuple(sorted({a for rule in self.rules for a in rule.atoms}))
+        self.sentences: tuple[str, ...] = ()  # the English a sentence bolt was translated from
+        self.translations: tuple[Translation, ...] = ()
         if fluents is not None:
             plugins.load("fluents", fluents).vocabulary().check(self.atoms)
         self.automata = tuple(
@@ -250,6 +252,7 @@ class Bolt:
         items = [translation] if hasattr(translation, "readings") else list(translation)
         bolt = cls([(t.formula, reward) for t in items], **options)
         bolt.sentences = tuple(t.text for t in items)
+        bolt.translations = tuple(items)
         return bolt
 
     def encode(self, rule_states: Sequence[int]) -> int:
@@ -461,7 +464,11 @@ def formula_bolt(
     fluents: str | None = None,
     **options: Any,
 ) -> Bolt:
-    """A bolt from formulas: ``rules=[(formula, reward), ...]`` or one ``formula`` with ``reward``."""
+    """A bolt from formulas: ``rules=[(formula, reward), ...]`` or one ``formula`` with ``reward``.
+
+    Options given as ``None`` (unset configuration keys) take the :class:`Bolt` defaults.
+    """
+    options = {k: v for k, v in options.items() if v is not None}
     if (rules is None) == (formula is None):
         raise BoltError(
             "the formula bolt takes either rules=[(formula, reward), ...] or formula=..., not both"
@@ -479,6 +486,7 @@ def sentence_bolt(
     **options: Any,
 ) -> Bolt:
     """A bolt from English: each sentence is translated by the named translator plugin, one rule each."""
+    options = {k: v for k, v in options.items() if v is not None}
     texts = [sentences] if isinstance(sentences, str) else list(sentences)
     rewards = [reward] * len(texts) if isinstance(reward, int | float) else list(reward)
     if len(rewards) != len(texts):

@@ -24,6 +24,8 @@ def test_formula_factory() -> None:
     assert [r.reward for r in bolt.rules] == [1.0, 0.5]
     one = make(formula="F at_end", reward=2.0, fluents="corridor", mode="on_accept", name="exit")
     assert (one.name, one.mode, one.atoms) == ("exit", "on_accept", ("at_end",))
+    unset = make(formula="F at_end", fluents="corridor", mode=None, violation=None, name="defaults")
+    assert (unset.mode, unset.violation, unset.sentences) == ("terminal", 0.0, ())
     with pytest.raises(BoltError, match="either rules="):
         make(rules=[("F at_red", 1.0)], formula="F at_red")
 
