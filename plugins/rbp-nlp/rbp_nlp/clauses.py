@@ -10,6 +10,7 @@ predicate, which is robust to the parser attaching them one clause too high.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 from rbp_nlp.grounding import LOCATIONS, NounPhrase
@@ -17,6 +18,7 @@ from rbp_nlp.lexicon import NUMBER_WORDS, PREPOSITION_ROLES, Lexicon, VerbSense
 from rbp_nlp.syntax import Parse, Word
 
 NEGATIONS = {"not", "n't", "never", "no", "nt"}
+NP_NEGATIONS = NEGATIONS | {"non", "except"}
 SEQUENCE_ADVERBS = {
     "then",
     "next",
@@ -150,6 +152,8 @@ class Segmenter:
             return False
         kids = parse.children(w.id)
         if w.upos == "VERB":
+            if w.deprel == "acl:relcl" and any(k.rel == "cop" for k in kids):
+                return False
             return not (w.rel == "acl" and w.feats.find("VerbForm=Part") >= 0 and w.lem not in self._verbs())
         if any(k.rel == "cop" for k in kids) and w.rel in (
             "root",
@@ -157,7 +161,6 @@ class Segmenter:
             "conj",
             "ccomp",
             "parataxis",
-            "acl",
             "xcomp",
         ):
             return True
@@ -220,13 +223,14 @@ class Segmenter:
                 lemma = f"{lemma}_{particle}"
         senses = senses or self.lexicon.verb_senses(lemma)
         clause = Clause(v, lemma, senses, word_ids=[i for i, o in owner.items() if o == p])
+        clause.particles = [k for k in kids if k.deprel == "compound:prt"]  # type: ignore[attr-defined]
         clause.copular = any(k.rel == "cop" for k in kids)
         for k in kids:
             if k.lem in NEGATIONS and k.rel in ("advmod", "neg", "det", "aux", "discourse"):
                 clause.negated = True
             elif k.rel == "advmod":
                 clause.adverbs.add(k.lem)
-                if k.lem in ("when", "whenever", "once", "wherever"):
+                if k.lem in ("when", "whenever", "once", "wherever") and k.id < v.id:
                     clause.subordinator = k.lem
             elif k.rel == "mark":
                 fixed = [f.lem for f in parse.children(k.id, "fixed")]
@@ -287,8 +291,12 @@ class Segmenter:
         for k in parse.children(v.id):
             if k.id in preds:
                 continue
-            if k.rel in ("obj", "iobj") or (
-                k.rel == "nsubj" and k.lem not in AGENTS and k.deprel == "nsubj:pass"
+            if k.rel in ("obj", "iobj") and k.lem in AGENTS:
+                continue  # "move the robot to the red room": the agent itself
+            if (
+                k.rel in ("obj", "iobj")
+                or (k.rel in ("xcomp", "advmod") and self.lexicon.is_colour(k.lem))
+                or (k.rel == "nsubj" and k.lem not in AGENTS and k.deprel == "nsubj:pass")
             ):
                 role = obj_role or "Theme"
                 phrases, conn = self._noun_phrases(parse, k, preds, items, role)
@@ -310,6 +318,10 @@ class Segmenter:
                 for t in parse.children(k.id, "obl", "nmod"):
                     phrases, conn = self._noun_phrases(parse, t, preds, items, "Next_To")
                     items.append((t.id, Argument("Next_To", phrases, conn, "next_to")))
+            elif k.lem in ("there", "here") and k.rel == "advmod":
+                np = self.noun_phrase(parse, k, preds, items)
+                np.pronoun = k.lem == "there"
+                items.append((k.id, Argument("Destination", [np], "and", "")))
             elif k.rel in ("obl", "nmod", "advmod") and k.upos in NOMINAL:
                 prep = self._preposition(parse, k)
                 if prep in ("after", "before") and k.lem in ("that", "this", "which"):
@@ -317,7 +329,7 @@ class Segmenter:
                     continue
                 if k.lem in LOCATIONS and prep in ("to", "on", "in"):
                     continue  # "turn to the left": no place
-                if k.lem in ("least", "most", "time", "times"):
+                if k.low in ("least", "most", "time", "times") or k.lem in ("time",):
                     continue
                 role = PREPOSITION_ROLES.get(prep, "Destination" if prep == "" and k.rel == "obj" else "")
                 if prep in ("except", "but", "besides", "excluding", "except_for", "other_than"):
@@ -404,7 +416,10 @@ class Segmenter:
         for k in parse.children(w.id):
             if k.id in preds and k.rel not in ("acl", "acl:relcl"):
                 continue
-            if k.rel in ("amod", "compound", "nummod", "flat", "nmod:npmod", "obl:npmod"):
+            if (
+                k.rel in ("amod", "compound", "nummod", "flat", "nmod:npmod", "obl:npmod")
+                and k.lem not in NP_NEGATIONS
+            ):
                 sub = [k.lem] + [g.lem for g in parse.children(k.id, "compound", "amod")]
                 if k.lem.startswith("non") and len(k.lem) > 4:
                     np.negated = True
@@ -422,8 +437,12 @@ class Segmenter:
                 else:
                     mods.extend(sub)
                 ids.append(k.id)
-            elif k.rel in ("det",) and k.lem in NEGATIONS:
+            elif k.lem in NP_NEGATIONS and k.rel in ("det", "advmod", "amod", "compound", "cc"):
                 np.negated = True
+                ids.append(k.id)
+            elif k.rel == "det" and k.lem in ("any", "every", "each", "all"):
+                np.quantifier = k.lem
+                ids.append(k.id)
             elif k.rel in ("nmod", "obl", "acl", "acl:relcl", "advmod") or k.lem == "next":
                 self._np_modifier(parse, np, k, preds, items)
             elif k.rel in ("det", "case", "punct", "cc", "nmod:poss"):
@@ -444,24 +463,14 @@ class Segmenter:
         if alt_mods:
             variants = []
             for alt in alt_mods:
-                variants.append(
-                    NounPhrase(
-                        np.head,
-                        [*mods, *alt],
-                        np.word_ids,
-                        np.text,
-                        np.location,
-                        np.negated,
-                        np.pronoun,
-                        np.next_to,
-                        list(np.extra),
-                    )
-                )
+                variants.append(dataclasses.replace(np, modifiers=[*mods, *alt], extra=list(np.extra)))
             np._variants = variants  # type: ignore[attr-defined]
             np._variant_conn = alt_conn  # type: ignore[attr-defined]
         return np
 
     def _np_modifier(self, parse: Parse, np: NounPhrase, k: Word, preds: set[int], items: list) -> None:
+        if k.low in ("least", "most", "times", "time"):
+            return  # "at least/most N times" is a count (see _count), not a place
         prep = self._preposition(parse, k)
         if k.lem in LOCATIONS or k.lem == "front":
             return  # handled by _location_after
@@ -484,6 +493,12 @@ class Segmenter:
             if k.lem == "next":
                 for t in parse.children(k.id, "obl", "nmod"):
                     np.next_to = self.noun_phrase(parse, t, preds, items)
+            for t in parse.children(k.id, "obl", "nmod"):
+                # "through the room that is not yellow to the green room": the PP belongs to the verb
+                prep = self._preposition(parse, t)
+                if k.lem != "next" and prep in PREPOSITION_ROLES:
+                    phrases, conn = self._noun_phrases(parse, t, preds, items, PREPOSITION_ROLES[prep])
+                    items.append((t.id, Argument(PREPOSITION_ROLES[prep], phrases, conn, prep)))
             return
         if prep == "with":
             np.extra.extend(["with", k.lem, *[m.lem for m in parse.children(k.id, "amod", "compound")]])
@@ -533,7 +548,7 @@ class Segmenter:
                 prev = words[i - 1].lem
                 if prev in NUMBER_WORDS or prev.isdigit():
                     n = int(prev) if prev.isdigit() else NUMBER_WORDS[prev]
-            if w.lem == "most" or (w.lem == "more" and i > 0 and words[i - 1].lem == "no"):
+            if w.low == "most" or (w.low == "more" and i > 0 and words[i - 1].low == "no"):
                 mode = "at_most"
             elif w.lem in ("exactly", "precisely", "only"):
                 mode = "exactly"

@@ -43,7 +43,22 @@ STOP = {
     "'s",
 }
 # Heads that refer to "the thing at hand" rather than naming a kind.
-GENERIC_HEADS = {"one", "thing", "item", "object", "place", "spot", "location", "position"}
+GENERIC_HEADS = {
+    "one",
+    "thing",
+    "item",
+    "object",
+    "place",
+    "spot",
+    "location",
+    "position",
+    "way",
+    "path",
+    "route",
+    "area",
+    "colour",
+    "color",
+}
 LOCATIONS = {"left": "left", "right": "right", "front": "front", "behind": "behind", "back": "behind"}
 
 
@@ -67,6 +82,7 @@ class NounPhrase:
     location: str | None = None  # BabyAI: left/right/front/behind
     negated: bool = False  # "the room that is not yellow", "non-red cubes"
     pronoun: bool = False
+    quantifier: str | None = None  # "any room": no particular one
     next_to: NounPhrase | None = None  # "the box next to the key"
     extra: list[str] = field(default_factory=list)  # words kept for plain-domain matching ("with chair")
 

@@ -172,6 +172,9 @@ class Interpreter:
         """The propositional condition an argument names, and the conditions it names negatively."""
         positives, negatives = [], []
         for np in arg.phrases:
+            if not self.objects and np.quantifier == "any" and not np.negated and not np.modifiers:
+                self.notes.append(f"{np.text!r}: any one, no particular proposition")
+                continue
             if self.objects:
                 atom = self.object_atom(predicate, np)
             elif self.carried and not extra and not np.negated:
@@ -218,6 +221,22 @@ class Interpreter:
         )
         if c.copular:
             return "be"
+        if not self.objects and concepts and c.arguments:
+            theme = next(
+                (
+                    a
+                    for a in c.arguments
+                    if not a.preposition
+                    and a.role not in ("Destination", "Trajectory", "Initial_Location", "Next_To")
+                ),
+                None,
+            )
+            movable = theme is not None and any(np.pronoun or self._movable_words(np) for np in theme.phrases)
+            if theme is not None and movable and has_dest and set(concepts) & {"go", "get", "carry", "put"}:
+                return "carry"
+            if theme is not None and not movable and set(concepts) & {"get", "carry"} and not has_dest:
+                theme.role = "Trajectory" if c.subordinator is None else "Destination"
+                return "go"  # "do not take the blue room", "use the red room": a way through
         if not concepts:
             if c.lemma in ("stop", "end", "finish", "arrive", "wait", "turn", "land", "start"):
                 return "go"
@@ -230,6 +249,11 @@ class Interpreter:
             return "carry"
         if self.objects and "go" in concepts and has_dest and has_obj and "carry" in concepts:
             return "carry"
+        if set(concepts) & {"keep", "stay"} and (
+            any(a.preposition in ("out_of", "away_from", "off", "clear_of", "out") for a in c.arguments)
+            or any(w.deprel == "compound:prt" and w.lem in ("out", "away", "off") for w in self._kids(c))
+        ):
+            return "avoid"  # "keep out of the yellow room", "stay away from the red room"
         order = ["open", "get", "avoid", "keep", "stay", "leave", "go", "carry", "find", "continue"]
         if "keep" in concepts and not c.arguments:
             return "continue"
@@ -325,6 +349,11 @@ class Interpreter:
             if self.objects and attr == "open":
                 cond = self.object_atom("open", c.subject)
                 return Meaning("achieve", Reach(cond), cond, [], c)
+        for rel in c.roles("Next_To"):
+            # "go to the box next to the key": the relation describes the destination
+            before = [a for a in c.arguments if a.role in PLACE_ROLES and a.phrases]
+            if before and rel.phrases:
+                before[-1].phrases[-1].next_to = rel.phrases[0]
         sources = [a for a in c.roles("Initial_Location") if self.relevant(a)]
         paths = [a for a in c.roles("Trajectory") if self.relevant(a)]
         dests = [
@@ -336,6 +365,13 @@ class Interpreter:
         ]
         if self._is_way(dests):
             dests = [a for a in dests if not self._is_way([a])]
+        if not self.objects:
+            # "go to the chair", "find the chair": approaching a movable object is no proposition of its own
+            for group in (paths, dests):
+                for a in list(group):
+                    if a.phrases and all(not p.pronoun and self._movable_words(p) for p in a.phrases):
+                        self.notes.append(f"{a.phrases[0].text!r}: approaching an object, no proposition")
+                        group.remove(a)
         if concept == "leave" and not dests and not sources:
             sources, dests = dests, []
         if concept != "leave" and sources:
@@ -364,15 +400,30 @@ class Interpreter:
         if not steps:
             if guards:
                 return Meaning("achieve", None, None, guards, c)
-            if concept == "continue" or c.lemma in ("stop", "wait", "end", "finish"):
-                return Meaning("achieve", Nothing(), None, [], c)
-            raise SemanticError(f"{c.verb.text!r}: go where?", [c.verb.id])
+            # "keep going", "come back", "stop": motion with no place says nothing to achieve
+            self.notes.append(f"{c.verb.text!r} names no place: nothing to achieve")
+            return Meaning("achieve", Nothing(), None, [], c)
         if c.count and len(steps) == 1 and final:
             return self._counted(c, final, guards)
+        if "again" in c.adverbs and final:
+            # "go there again": leave it, then come back
+            steps[-1:] = [Reach(neg(final)), steps[-1]]
         task = steps[0]
         for s in steps[1:]:
             task = Seq(task, s)
         return Meaning("achieve", task, final, guards, c)
+
+    def _kids(self, c: Clause) -> list:
+        return getattr(c, "particles", [])
+
+    def _takes_along(self, c: Clause) -> bool:
+        return "get" in c.concepts and any(
+            self._movable_words(np)
+            for a in c.arguments
+            if not a.preposition
+            for np in a.phrases
+            if not np.pronoun
+        )
 
     @staticmethod
     def _is_way(args: list[Argument]) -> bool:
@@ -571,6 +622,8 @@ class Interpreter:
             return True
         if not self.objects and ({"carry", "put"} & concepts_b) and cb.roles("Destination"):
             return True  # caused motion starts where the previous motion ended
+        if not self.objects and (self._takes_along(ca) or self._takes_along(cb)):
+            return True  # "go to the red room and take the chair and go to the blue room"
         # a path, then where it leads
         return bool(ca.roles("Trajectory") and not ca.roles("Destination", "Goal"))
 
@@ -642,7 +695,7 @@ class Interpreter:
                 )
             only = main.clause and "only" in main.clause.adverbs
             if only and main.condition:
-                guards.append(f"({neg(main.condition)}) U ({seq_formula(sub_task)})")
+                guards.append(f"({neg(main.condition)}) U ({now(sub_task, TRUE)})")
             return Meaning(
                 "achieve", Seq(sub_task, main_task, immediate), main.condition, guards, main.clause
             )
@@ -677,7 +730,7 @@ class Interpreter:
         if marker == "unless":
             if main.kind in ("avoid", "maintain"):
                 cond = neg(main.condition) if main.kind == "avoid" else main.condition
-                s = seq_formula(sub_task)
+                s = now(sub_task, TRUE)
                 guards.append(f"(({cond}) U ({s})) | G({cond})")
                 return Meaning("achieve", None, None, guards, main.clause)
             return Meaning("achieve", Either((main_task, sub_task)), main.condition, guards, main.clause)

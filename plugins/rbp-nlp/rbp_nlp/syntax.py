@@ -133,11 +133,18 @@ def domain_nouns(vocabulary: Any, lexicon: Any) -> set[str]:
     types = getattr(vocabulary, "types", ())
     if types:
         return set(types)
+    generic = {"object", "item", "thing"}
     words: set[str] = set()
     for names in vocabulary.propositions.values():
         for name in names:
             words.update(w for w in re.findall(r"[a-z]+", name.lower()))
-    return {w for w in words if lexicon.is_noun(w) and not lexicon.is_colour(w) and w not in ("with", "any")}
+    return generic | {
+        w for w in words if lexicon.is_noun(w) and not lexicon.is_colour(w) and w not in ("with", "any")
+    }
+
+
+# Closed-class words the small tagger sometimes tags as verbs or nouns in commands.
+PREPOSITIONS = {"towards", "toward", "through", "into", "via", "onto", "across", "past", "throught", "thru"}
 
 
 def constrain_tags(doc: Any, nouns: set[str], lexicon: Any) -> None:
@@ -148,8 +155,26 @@ def constrain_tags(doc: Any, nouns: set[str], lexicon: Any) -> None:
         previous = None
         for i, w in enumerate(sentence.words):
             low = w.text.lower()
-            if low in nouns and w.upos in ("ADJ", "VERB", "ADV", "PROPN", "X"):
+            if low in PREPOSITIONS and w.upos != "ADP":
+                w.upos, w.xpos, w.feats, w.lemma = "ADP", "IN", None, low
+            elif low in nouns and w.upos in ("ADJ", "VERB", "ADV", "PROPN", "X"):
                 w.upos, w.xpos, w.feats, w.lemma = "NOUN", "NN", "Number=Sing", low
+            elif (
+                lexicon.is_colour(low)
+                and w.upos in ("VERB", "NOUN", "PROPN")
+                and i + 1 < len(sentence.words)
+                and sentence.words[i + 1].text.lower() in nouns
+            ):
+                w.upos, w.xpos, w.feats, w.lemma = "ADJ", "JJ", "Degree=Pos", low  # "pink room"
+            elif (
+                previous in nouns
+                and w.upos in ("NOUN", "ADJ", "PROPN")
+                and lexicon.is_verb(low)
+                and low not in nouns
+                and i + 1 < len(sentence.words)
+            ):
+                # "go to red room push chair to blue room": a verb right after a complete noun phrase
+                w.upos, w.xpos, w.feats, w.lemma = "VERB", "VB", "Mood=Imp|VerbForm=Fin", low
             elif (
                 (i == 0 or previous in ("then", ",", "and"))
                 and w.upos in ("NOUN", "ADJ", "PROPN")

@@ -67,7 +67,6 @@ EXCLUDE = {
         "vamoose",
         "decamp",
         "continue",
-        "return",
     },
     "get": {
         "book",
@@ -173,6 +172,9 @@ EXCLUDE = {
 WORDNET_SEEDS = {
     "go": [
         "travel%2:38:00",
+        "return%2:38:00",
+        "follow%2:38:00",
+        "progress%2:38:00",
         "go%2:38:00",
         "move%2:38:03",
         "head%2:38:00",
@@ -191,6 +193,12 @@ WORDNET_SEEDS = {
     "leave": ["exit%2:38:00", "leave%2:38:01"],
     "open": ["open%2:35:00", "unlock%2:35:00"],
     "find": ["find%2:39:02", "locate%2:40:00"],
+}
+# Senses neither resource lists for these verbs in route instructions ("use the red room to get there").
+MANUAL = {
+    "use": ("go", "Trajectory"),
+    "pass_through": ("go", "Trajectory"),
+    "go_through": ("go", "Trajectory"),
 }
 NOUN_LEXFILES = {"03", "05", "06", "07", "08", "09", "14", "15", "17", "20", "23", "25", "27"}  # noun.* ids
 COLOURS = (
@@ -311,6 +319,10 @@ def build(verbnet: Path, wordnet: Path) -> dict:
                 if lemma in EXCLUDE.get(concept, ()) or any(e["concept"] == concept for e in verbs[lemma]):
                     continue
                 verbs[lemma].append({"concept": concept, "source": f"WordNet {key}", "object_role": None})
+    for lemma, (concept, role) in MANUAL.items():
+        verbs[lemma].insert(
+            0, {"concept": concept, "source": "manual (route instructions)", "object_role": role}
+        )
     nouns: dict[str, list[str]] = {}
     keep: set[str] = set()
     for (lemma, pos), senses in wn.senses.items():
