@@ -68,7 +68,7 @@ from .terms import (
 DEFAULT_MAX_STATES = 100_000
 MAX_LABELLED_STATES = 1000  # bigger DFAs get no state labels (they are for people)
 # small alphabets are minimized on the dense table with numpy (same result, less Python per state)
-DENSE_MAX_ATOMS = 10
+DENSE_MAX_ATOMS = 4
 DENSE_MAX_ENTRIES = 1 << 18
 
 
@@ -185,25 +185,51 @@ class _Derivatives:
         r = self._delta_cube.get(cube)
         if r is not None:
             return r
-        bdd = self.bdd
+        bdd, terms = self.bdd, self.terms
         var, value = bdd.var, bdd.value
+        memo = self._delta
         # letter-independent successors (X φ, ...) are merged in one go; the rest by conj
-        fixed: list[State] = []
+        fixed_terms: set[Term] = set()  # the union of the single-cube fixed successors
+        fixed: list[State] = []  # the others
         varying: list[int] = []
         for t in cube:  # any order: the diagrams and states are canonical
-            d = self.delta(t)
+            d = memo.get(t)
+            if d is None:
+                d = self.delta(t)
             if var[d] == LEAF:
-                fixed.append(value[d])
+                st = value[d]
+                one = st.one
+                if one is not None:
+                    fixed_terms |= one
+                else:
+                    fixed.append(st)
             else:
                 varying.append(d)
         r = self.tt
+        if len(varying) > 1:  # bottom variables first: the folds of cubes that share them are shared
+            varying.sort(key=var.__getitem__)
         for d in varying:
             r = self.conj(r, d)
             if r == self.ff:
                 break
-        if fixed and r != self.ff:
-            r = self.conj(r, bdd.leaf(self.terms.state_and_all(fixed)))
+        if r != self.ff and (fixed_terms or fixed):
+            if fixed_terms:
+                merged = terms.cube_state(fixed_terms)
+                fixed.append(merged)
+            r = self._and_leaf(r, terms.state_and_all(fixed), {})
         self._delta_cube[cube] = r
+        return r
+
+    def _and_leaf(self, n: int, st: State, memo: dict[int, int]) -> int:
+        """``conj(n, leaf(st))``: every leaf of ``n`` anded with one state."""
+        bdd = self.bdd
+        if bdd.var[n] == LEAF:
+            return bdd.leaf(self.terms.state_and(bdd.value[n], st))
+        r = memo.get(n)
+        if r is None:
+            r = memo[n] = bdd.node(
+                bdd.var[n], self._and_leaf(bdd.lo[n], st, memo), self._and_leaf(bdd.hi[n], st, memo)
+            )
         return r
 
     def delta(self, t: Term) -> int:
@@ -566,11 +592,9 @@ def _quotient(states, roots, block, sig, entries, atoms, terms: Terms) -> DFA:
     if len(order) <= MAX_LABELLED_STATES:
         labels = [terms.show_state(states[rep[b]]) for b in order]
     dfa = DFA(atoms, node_var, node_lo, node_hi, out_roots, accepting, initial=0, labels=labels)
-    # a state that can never accept is equivalent to false, so if false was reached its block is the
-    # only dead state (else the DFA finds its dead states itself)
-    false_block = next((b for i, b in enumerate(block) if not states[i].cubes), None)
-    if false_block in number:
-        dfa.__dict__["dead"] = (number[false_block],)
+    # minimal: the states that cannot accept are one rejecting state whose every letter loops
+    acc = set(accepting)
+    dfa.__dict__["dead"] = tuple(q for q, r in enumerate(out_roots) if r == -1 - q and q not in acc)
     return dfa
 
 
@@ -628,11 +652,8 @@ def _minimize_dense(bdd: MTBDD, states: list[State], roots: list[int], atoms, te
     accepting = [j for j, s_ in enumerate(reps) if states[s_].end]
     labels = [terms.show_state(states[s_]) for s_ in reps] if len(order) <= MAX_LABELLED_STATES else None
     dfa = DFA._from_dense(atoms, dense, accepting, initial=0, labels=labels)
-    false = next((j for j, s_ in enumerate(reps) if not states[s_].cubes), None)
-    if false is None:
-        false_state = next((i for i, st in enumerate(states) if not st.cubes), None)
-        if false_state is not None:
-            false = number[int(block[false_state])]
-    if false is not None and false >= 0:
-        dfa.__dict__["dead"] = (false,)
+    # minimal: the states that cannot accept are one rejecting state whose every letter loops
+    loops = (dense == np.arange(len(order))[:, None]).all(axis=1)
+    acc = set(accepting)
+    dfa.__dict__["dead"] = tuple(int(q) for q in np.flatnonzero(loops) if int(q) not in acc)
     return dfa

@@ -140,8 +140,6 @@ class DFA:
         initial: int = 0,
     ) -> DFA:
         """A DFA from its dense table ``transitions[state][valuation]`` (``2**len(atoms)`` columns)."""
-        from .mtbdd import MTBDD
-
         atoms = tuple(atoms)
         table = np.asarray(transitions.cpu() if hasattr(transitions, "cpu") else transitions, dtype=np.int64)
         k = len(atoms)
@@ -152,17 +150,7 @@ class DFA:
         n = table.shape[0]
         if n == 0 or table.min() < 0 or table.max() >= n:
             raise ValueError(f"transitions must name states 0..{n - 1}")
-        bdd = MTBDD()
-
-        def build(row: np.ndarray, var: int) -> int:  # row: the valuations with bits < var fixed
-            if var == k:
-                return bdd.leaf(int(row[0]))
-            if (row == row[0]).all():
-                return bdd.leaf(int(row[0]))
-            return bdd.node(var, build(row[0::2], var + 1), build(row[1::2], var + 1))
-
-        roots = [build(table[s], 0) for s in range(n)]
-        return cls._from_mtbdd(atoms, bdd, roots, accepting, initial)
+        return cls._from_dense(atoms, table.copy(), accepting, initial)
 
     # ------------------------------------------------------------------------------------- basics
     @property

@@ -13,6 +13,8 @@ that is valid at every position, the end included.
 
 from __future__ import annotations
 
+import functools
+import operator
 from collections.abc import Sequence
 
 from . import syntax as s
@@ -49,17 +51,19 @@ class State:
     terminates; it is canonical only up to the cheap reasoning, which minimization makes up for.
     """
 
-    __slots__ = ("cubes", "end", "id")
+    __slots__ = ("cubes", "end", "id", "one")
 
     def __init__(self, cubes: frozenset[frozenset[Term]], ident: int):
         self.cubes = cubes
         self.id = ident
-        self.end = any(all(t.end for t in cube) for cube in cubes)
+        self.end = any(all(map(_END, cube)) for cube in cubes)
+        self.one: frozenset[Term] | None = next(iter(cubes)) if len(cubes) == 1 else None  # a lone cube
 
     def __repr__(self) -> str:
         return f"State({self.id})"
 
 
+_END = operator.attrgetter("end")
 MAX_CUBES = 256  # beyond this a Boolean combination of the user's stays one opaque obligation
 
 
@@ -275,7 +279,11 @@ class Terms:
             x, y = y, x
         key = (x.id, y.id)
         st = self._state_and.get(key)
-        if st is None:
+        if st is None and len(x.cubes) == 1 and len(y.cubes) == 1:  # the common case: two cubes
+            (c,), (d,) = x.cubes, y.cubes
+            m = self._merge_cubes(c, d)
+            st = self._state_and[key] = self.false_state if m is None else self._state(frozenset((m,)))
+        elif st is None:
             cubes = set()
             for c in x.cubes:
                 for d in y.cubes:
@@ -307,6 +315,11 @@ class Terms:
         for st in parts:
             out = self.state_and(out, st)
         return out
+
+    def cube_state(self, atoms: set[Term]) -> State:
+        """The state of the conjunction of ``atoms`` (one reduced cube, or false)."""
+        cube = self._reduce_cube(atoms)
+        return self.false_state if cube is None else self._state(frozenset((cube,)))
 
     def _reduce_cube(self, atoms: set[Term]) -> frozenset | None:
         """A reduced cube of the conjunction of ``atoms``, or None if it is false."""
@@ -360,11 +373,7 @@ class Terms:
                 return None
         drop = set()
         may = _MAY_IMPLY
-        ops_c = {x.op for x in only_c}
-        ops_d = {y.op for y in only_d}
-        if not any((p, q) in may for p in ops_c for q in ops_d) and not any(
-            (p, q) in may for p in ops_d for q in ops_c
-        ):
+        if not _may_relate(frozenset([x.op for x in only_c]), frozenset([y.op for y in only_d])):
             return c | d
         for x in only_c:
             xid, xop = x.id, x.op
@@ -616,6 +625,14 @@ def _may_imply_table() -> frozenset[tuple[int, int]]:
 
 
 _MAY_IMPLY = _may_imply_table()
+
+
+@functools.cache
+def _may_relate(ops_a: frozenset[int], ops_b: frozenset[int]) -> bool:
+    """Whether a term with an op in one set may imply a term with an op in the other, either way."""
+    return any((p, q) in _MAY_IMPLY or (q, p) in _MAY_IMPLY for p in ops_a for q in ops_b)
+
+
 # for each op of q, the ops of p that may imply it
 _IMPLIERS = {q: tuple(p for p in range(RSTAR + 1) if (p, q) in _MAY_IMPLY) for q in range(RSTAR + 1)}
 
