@@ -72,13 +72,33 @@ class InstructionGRU(nn.Module):
     def forward(self, tokens: torch.Tensor) -> torch.Tensor:
         length = max(int((tokens != 0).sum(-1).max()), 1)  # missions are padded far beyond their length
         tokens = tokens[:, :length]
-        if bool((tokens == tokens[:1]).all()):  # one mission for the whole batch (most levels)
+        if bool((tokens == tokens[:1]).all()):  # one mission for the whole batch
             distinct, rows = tokens[:1], torch.zeros(tokens.shape[0], dtype=torch.long, device=tokens.device)
         else:
             distinct, rows = torch.unique(tokens, dim=0, return_inverse=True)
+        if torch.is_grad_enabled():
+            return self._encode(distinct)[rows]
+        return self._cached(distinct)[rows]
+
+    def _encode(self, distinct: torch.Tensor) -> torch.Tensor:
         outputs, _ = self.gru(self.embedding(distinct.clamp(0, self.vocab_size - 1)))
         last = (distinct != 0).sum(-1).clamp(min=1) - 1
-        return outputs[torch.arange(distinct.shape[0], device=tokens.device), last][rows]
+        return outputs[torch.arange(distinct.shape[0], device=distinct.device), last]
+
+    def _cached(self, distinct: torch.Tensor) -> torch.Tensor:
+        """Without gradients (collecting, advantages), each mission is encoded once per parameter version."""
+        version = tuple(p._version for p in self.parameters())
+        if getattr(self, "_cache_version", None) != version:
+            self._cache: dict[bytes, torch.Tensor] = {}
+            self._cache_version = version
+        keys = [
+            row.numpy().tobytes() if row.device.type == "cpu" else bytes(row.tolist()) for row in distinct
+        ]
+        missing = [i for i, k in enumerate(keys) if k not in self._cache]
+        if missing:
+            for i, encoded in zip(missing, self._encode(distinct[missing]), strict=True):
+                self._cache[keys[i]] = encoded
+        return torch.stack([self._cache[k] for k in keys])
 
 
 class BabyAINetwork(nn.Module):

@@ -121,6 +121,7 @@ def train(
         critic_coeff=algo["critic_coeff"],
         loss_critic_type=algo["loss_critic_type"],
         normalize_advantage=algo["normalize_advantage"],
+        functional=False,  # no target networks in PPO: use the modules as they are, no parameter swaps
     )
     advantage = GAE(
         gamma=algo["gamma"], lmbda=algo["gae_lambda"], value_network=agent.value, deactivate_vmap=True

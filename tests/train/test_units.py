@@ -107,3 +107,35 @@ def test_shared_forward_reuses_only_an_identical_pass():
     x.mul_(2.0)
     shared(x)
     assert len(calls) == 5  # the input was modified in place (one more call above for the check)
+
+
+def test_instruction_gru_reads_each_mission_once_and_matches_a_fresh_pass():
+    from rbplatform.agents.babyai import InstructionGRU
+
+    torch.manual_seed(0)
+    gru = InstructionGRU(vocab_size=40, word_dim=8, hidden=16)
+    tokens = torch.tensor([[2, 3, 4, 5, 0, 0], [2, 3, 6, 0, 0, 0], [2, 3, 4, 5, 0, 0]])
+    with_grad = gru(tokens)
+    assert torch.equal(with_grad[0], with_grad[2])
+    one = gru._encode(torch.tensor([[2, 3, 6]]))  # padding does not change the encoding
+    assert torch.allclose(with_grad[1], one[0], atol=1e-6)
+    with torch.no_grad():
+        cached = gru(tokens)
+        assert len(gru._cache) == 2
+        assert torch.allclose(cached, with_grad)
+        gru.gru.bias_hh_l0.add_(0.5)  # new parameters: the cache is rebuilt
+        assert torch.allclose(gru(tokens), gru._encode(tokens[:, :4]))
+
+
+def test_babyai_network_accepts_any_leading_batch_shape():
+    from rbplatform.agents.babyai import BabyAINetwork
+
+    net = BabyAINetwork(n_actions=7, vocab_size=40, automaton_dim=3)
+    image = torch.randint(0, 6, (4, 5, 7, 7, 3), dtype=torch.uint8)
+    mission = torch.zeros(4, 5, 10, dtype=torch.int64)
+    mission[..., :3] = torch.tensor([2, 3, 4])
+    onehot = torch.nn.functional.one_hot(torch.randint(0, 3, (4, 5)), 3).float()
+    logits, value = net(image, mission, onehot)
+    assert logits.shape == (4, 5, 7) and value.shape == (4, 5, 1)
+    flat_logits, _ = net(image.reshape(20, 7, 7, 3), mission.reshape(20, 10), onehot.reshape(20, 3))
+    assert torch.allclose(flat_logits.reshape(4, 5, 7), logits, atol=1e-6)
