@@ -120,9 +120,6 @@ def test_go_to_a_box_and_immediately_open_it_exact_rewards() -> None:
     assert "fluents" not in steps
 
 
-@pytest.mark.xfail(
-    reason="rbp-babyai reports at_box after the opened box vanished (the front cell is empty)", strict=False
-)
 def test_the_restraint_holds_once_the_box_is_opened() -> None:
     seed, (plan, _) = levels_with_a_box(2)
     env = make_env("babyai", LEVEL, [GO_OPEN, IMMEDIATELY], num_envs=2, seed=seed)

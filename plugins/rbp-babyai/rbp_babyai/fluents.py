@@ -5,9 +5,9 @@ The semantics follow minigrid's Baby Language verifier (``minigrid/envs/babyai/c
 
 - the objects matching ``d`` are fixed at reset, by type, colour and, for a location, by where they lie
   relative to the agent's initial pose inside its initial room (BabyAI's ``ObjDesc``);
-- ``at_d``: the agent faces a cell where a matching object lay when positions were last refreshed — at reset
-  and after every ``drop`` action, as the verifier does (so just after picking an object up the agent is
-  still "at" it, until the next drop);
+- ``at_d``: the cell in front of the agent holds a matching object (the verifier's "go to" check, except
+  that the verifier keeps an object's old cell until the next ``drop``; ``docs/fluents.md`` explains why
+  the fluent follows the object instead);
 - ``carrying_d``, ``open_d`` (a matching door is open, or a matching box was toggled open at this step) and
   ``m_next_to_f`` (a matching ``m`` on the grid is orthogonally adjacent to a matching ``f``) are states;
 - ``picked_up_d`` (a ``pickup`` that took a matching object into empty hands), ``opened_d`` (a ``toggle``
@@ -211,9 +211,8 @@ class BabyAIFluents:
         for n, (kind, a, b) in enumerate(self._program):
             if kind == AT:
                 if front is None:
-                    dx, dy = DIR_TO_VEC[u.agent_dir]
-                    front = (int(u.agent_pos[0]) + dx, int(u.agent_pos[1]) + dy)
-                out[n] = front in self._poss[a]
+                    front = self._front_obj(u)
+                out[n] = front is not None and id(front) in ids[a]
             elif kind == CARRYING:
                 out[n] = carrying is not None and id(carrying) in ids[a]
             elif kind == PICKED_UP:

@@ -65,7 +65,7 @@ def _play(env, extractor, actions) -> list[list[bool]]:
     return rows
 
 
-def test_pickup_trace_and_stale_go_to_position():
+def test_pickup_trace_and_at_follows_the_object():
     level, seed = "BabyAI-PickupDist-v0", 0
     target = _reset(level, seed).instrs.desc
     d = ObjectDescription(target.type, target.color).token
@@ -75,18 +75,17 @@ def test_pickup_trace_and_stale_go_to_position():
     ex = BabyAIFluents(atoms)
     assert not ex.reset(env).any()
     trace = _play(env, ex, actions)
-    # facing the target, then picking it up: the agent is still "at" the cell it lay in
+    # facing the target, then picking it up: the cell in front is now empty, so no longer "at" it
     assert actions[-1] == PICKUP
     assert trace[-2] == [True, False, False, False]
-    assert trace[-1] == [True, True, True, True]
+    assert trace[-1] == [False, True, True, True]
     assert not any(any(row[1:]) for row in trace[:-2])
-    # that cell counts as "at" it until the next drop action refreshes where objects lie
-    assert _play(env, ex, [LEFT, RIGHT]) == [[False, True, False, True], [True, True, False, True]]
+    assert _play(env, ex, [LEFT, RIGHT]) == [[False, True, False, True], [False, True, False, True]]
     _play(env, ex, [LEFT])
-    assert env.grid.get(*env.front_pos).type == "wall"  # so a drop fails, yet refreshes the positions
+    assert env.grid.get(*env.front_pos).type == "wall"  # so a drop fails
     assert _play(env, ex, [DROP, RIGHT, DROP]) == [
         [False, True, False, True],
-        [False, True, False, True],  # its old cell no longer counts
+        [False, True, False, True],
         [True, False, False, False],  # dropped back there: at it, no longer carried
     ]
 
@@ -114,10 +113,10 @@ def test_open_door_and_box_events():
     ex.reset(env)
     for a in _bot_until(env, lambda e: (c := e.grid.get(*e.front_pos)) is not None and c.type == "box"):
         ex.step(env, a)
-    env.step(TOGGLE)  # the box opens and vanishes (it is empty)
-    assert ex.step(env, TOGGLE).tolist() == [True, True, True, False]
+    env.step(TOGGLE)  # the box opens and vanishes (it is empty): no box in front any more
+    assert ex.step(env, TOGGLE).tolist() == [True, True, False, False]
     env.step(TOGGLE)
-    assert ex.step(env, TOGGLE).tolist() == [False, False, True, False]
+    assert ex.step(env, TOGGLE).tolist() == [False, False, False, False]
 
 
 def test_put_next_to_trace_with_the_bot():
