@@ -60,6 +60,7 @@ AGENTS = {"you", "we", "i", "robot", "agent", "drone", "bot", "he", "she", "they
 NOMINAL = {"NOUN", "PROPN", "PRON", "NUM", "X", "ADJ", "SYM", "DET"}
 PRONOUNS = {"it", "them", "that", "this", "those", "these", "there", "him", "her", "itself"}
 PART_NOUNS = {
+    "way",
     "middle",
     "center",
     "centre",
@@ -203,7 +204,7 @@ class Segmenter:
                 and (not clauses[head.id].senses or head.lem in TRANSPARENT or head.lem in ("avoid", "keep"))
             ):
                 parent = clauses[head.id]
-                if parent.complement is None:
+                if parent.complement is None and not (parent.arguments and head.lem == "avoid"):
                     parent.complement = c
                     continue
             if head is not None and w.rel == "acl" and c.subordinator is None and head.id not in clauses:
@@ -258,6 +259,8 @@ class Segmenter:
             low = w.lem
             if low in (",", ";") and nxt != pred_sorted[0]:
                 c.after_comma = True
+            if low == "next" and w.id < len(parse) and parse.words[w.id + 1].lem == "to":
+                continue  # "next to": a relation, not "next, ..."
             if (
                 low in SEQUENCE_ADVERBS
                 or low in BEFORE_ADVERBS
@@ -292,7 +295,9 @@ class Segmenter:
             if k.id in preds:
                 continue
             if k.rel in ("obj", "iobj") and k.lem in AGENTS:
-                continue  # "move the robot to the red room": the agent itself
+                # "move the robot to the red room": the agent itself; its PPs are the verb's
+                self._noun_phrases(parse, k, preds, items, "Theme")
+                continue
             if (
                 k.rel in ("obj", "iobj")
                 or (k.rel in ("xcomp", "advmod") and self.lexicon.is_colour(k.lem))
@@ -419,6 +424,7 @@ class Segmenter:
             if (
                 k.rel in ("amod", "compound", "nummod", "flat", "nmod:npmod", "obl:npmod")
                 and k.lem not in NP_NEGATIONS
+                and k.lem != "next"
             ):
                 sub = [k.lem] + [g.lem for g in parse.children(k.id, "compound", "amod")]
                 if k.lem.startswith("non") and len(k.lem) > 4:
@@ -496,7 +502,7 @@ class Segmenter:
             for t in parse.children(k.id, "obl", "nmod"):
                 # "through the room that is not yellow to the green room": the PP belongs to the verb
                 prep = self._preposition(parse, t)
-                if k.lem != "next" and prep in PREPOSITION_ROLES:
+                if k.lem != "next" and k.id not in preds and prep in PREPOSITION_ROLES:
                     phrases, conn = self._noun_phrases(parse, t, preds, items, PREPOSITION_ROLES[prep])
                     items.append((t.id, Argument(PREPOSITION_ROLES[prep], phrases, conn, prep)))
             return

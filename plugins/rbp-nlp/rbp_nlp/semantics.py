@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from rbp_nlp.clauses import Argument, Clause
-from rbp_nlp.grounding import GroundingError, NounPhrase, ObjectGrounder, PlainGrounder
+from rbp_nlp.grounding import GENERIC_HEADS, STOP, GroundingError, NounPhrase, ObjectGrounder, PlainGrounder
 from rbp_nlp.lexicon import Lexicon
 from rbp_nlp.tree import (
     TRUE,
@@ -111,6 +111,7 @@ class Interpreter:
         )
         self.referents: list[NounPhrase] = []
         self.themes: set[int] = set()  # ids of referents that were things handled (picked up, carried)
+        self.places: set[int] = set()  # ids of referents that were destinations
         self.notes: list[str] = []
         self.heuristic_ands = 0
         self.carried: list[str] | None = None  # plain domains: words of an object taken along ("chair")
@@ -120,8 +121,16 @@ class Interpreter:
         if np.pronoun:
             if not self.referents:
                 raise GroundingError(f"{np.text!r} refers to nothing mentioned before it", np.word_ids)
-            themes = [r for r in self.referents if id(r) in self.themes]
-            ref = themes[-1] if prefer_theme and themes else self.referents[-1]
+            themes = [
+                r
+                for r in self.referents
+                if id(r) in self.themes or (not self.objects and self._movable_words(r))
+            ]
+            places = [r for r in self.referents if id(r) in self.places]
+            if np.text.lower() == "there" and places:
+                ref = places[-1]  # "there": the last place gone to
+            else:
+                ref = themes[-1] if prefer_theme and themes else self.referents[-1]
             self.notes.append(f"pronoun {np.text!r} -> {ref.text!r}")
             return ref
         if np.next_to is not None:
@@ -159,7 +168,15 @@ class Interpreter:
     def relevant(self, arg: Argument) -> bool:
         """Plain domains: an adjunct that mentions nothing of the domain ("on the way", "through the hallway")
         is not about a proposition; it is left out, with a note in the derivation."""
-        if self.objects or arg.role in ("Destination", "Goal", "Theme", "Patient", "Except"):
+        if self.objects:
+            return True
+        if all(
+            not np.pronoun and not [w for w in np.words() if w not in STOP and w not in GENERIC_HEADS]
+            for np in arg.phrases
+        ):
+            self.notes.append(f"ignored {' / '.join(np.text for np in arg.phrases)!r}: it names nothing")
+            return False
+        if arg.role in ("Destination", "Goal", "Theme", "Patient", "Except"):
             return True
         if any(np.pronoun or self.grounder.mentions_domain(np) for np in arg.phrases):  # type: ignore
             return True
@@ -254,6 +271,8 @@ class Interpreter:
             or any(w.deprel == "compound:prt" and w.lem in ("out", "away", "off") for w in self._kids(c))
         ):
             return "avoid"  # "keep out of the yellow room", "stay away from the red room"
+        if "continue" in concepts and has_dest:
+            return "go"  # "continue into the green room"
         order = ["open", "get", "avoid", "keep", "stay", "leave", "go", "carry", "find", "continue"]
         if "keep" in concepts and not c.arguments:
             return "continue"
@@ -289,7 +308,7 @@ class Interpreter:
         if concept in ("put", "carry"):
             return self._transfer(c, concept)
         if concept in ("keep", "stay"):
-            args = [a for a in c.arguments if a.role != "Trajectory"]
+            args = [a for a in c.arguments if a.role != "Trajectory" and self.relevant(a)]
             if not args:
                 raise SemanticError(f"{c.verb.text!r}: keep what, stay where?", [c.verb.id])
             if self.objects and concept == "keep":
@@ -303,8 +322,11 @@ class Interpreter:
         if concept == "avoid":
             conds = []
             for a in c.arguments:
+                if not self.relevant(a):
+                    continue
                 cond, _negs = self.condition(a)
-                conds.append(cond)
+                if cond:
+                    conds.append(cond)
             if not conds:
                 raise SemanticError(f"{c.verb.text!r}: avoid what?", [c.verb.id])
             return Meaning("avoid", None, disj(*conds), [], c)
@@ -381,6 +403,13 @@ class Interpreter:
                 "starting point, not a goal"
             )
             sources = []
+        for a in c.arguments:
+            if a.role in ("prep:before", "prep:after") and self.relevant(a):
+                # "go to the green room before the blue room", "... after the red room"
+                if a.role == "prep:before":
+                    dests.append(a)
+                else:
+                    paths.insert(0, a)
         for group in (sources, paths, dests):
             for a in group:
                 if a.connective == "and" and len(a.phrases) > 1 and not any(p.negated for p in a.phrases):
@@ -390,6 +419,8 @@ class Interpreter:
                     continue
                 cond, negs = self.condition(a)
                 guards.extend(f"G({neg(n)})" for n in negs)
+                if group is dests:
+                    self.places.update(id(p) for p in a.phrases)
                 if cond:
                     steps.append(Reach(cond))
                     final = cond
@@ -501,6 +532,12 @@ class Interpreter:
                 raise SemanticError(f"{c.verb.text!r}: not doing what?", [c.verb.id])
             if m.kind == "avoid":
                 return Meaning("maintain", None, cond, m.guards, c)  # "do not avoid" - rare
+            paths = [self.condition(a)[0] for a in c.roles("Trajectory") if self.relevant(a)]
+            dests = [a for a in c.roles("Destination", "Goal") if self.relevant(a)]
+            if paths and dests and m.kind == "achieve":
+                # "don't go through the red room towards the blue room": the way is negated, not the goal
+                goal = self.condition(dests[-1])[0]
+                return Meaning("achieve", Reach(goal), goal, [*m.guards, f"G({neg(disj(*paths))})"], c)
             # "never go through X", "do not go to X": every place the clause mentions is avoided
             places = [s.condition for s in _reaches(m.task)] if m.task else [cond]
             return Meaning("avoid", None, disj(*places) if places else cond, m.guards, c)
@@ -615,6 +652,10 @@ class Interpreter:
         cb, ca = b.clause, a.clause
         if cb is None or ca is None:
             return False
+        if not self.objects:
+            # outside the Baby Language (whose "and" is defined as "both, in any order"), "and" between two
+            # actions is read in order, as people mean "go into the red room and enter the green room"
+            return True
         concepts_b = set(cb.concepts)
         if concepts_b & {"continue", "leave"} or cb.lemma in ("stop", "end", "finish", "exit", "proceed"):
             return True
@@ -718,6 +759,16 @@ class Interpreter:
                 if m.kind in ("avoid", "maintain"):
                     g = f"G({m.condition})" if m.kind == "maintain" else f"G({neg(m.condition)})"
                     return Meaning("achieve", other.task, other.condition, [*guards, g], main.clause)
+            for first, second in ((main, sub), (sub, main)):
+                if first.clause and first.clause.roles("Trajectory") and second.task is not None:
+                    # "go through the blue room while moving to the green room": the way, then the goal
+                    return Meaning(
+                        "achieve",
+                        Seq(first.task or Nothing(), second.task),
+                        second.condition,
+                        guards,
+                        main.clause,
+                    )
             if (
                 main.condition
                 and sub.condition

@@ -134,6 +134,10 @@ def seq(task: Task, k: str = TRUE) -> str:
     if isinstance(task, Both):
         if len(task.parts) == 1:
             return seq(task.parts[0], k)
+        if _upward_closed(k):
+            # k holds at a step whenever it holds at a later one, so "k from the last completion" is "k from
+            # some completion of each part" (the Baby Language's meaning of "and", as minigrid verifies it)
+            return conj(*(seq(p, k) for p in task.parts))
         orders = []
         for i, first in enumerate(task.parts):
             rest = task.parts[:i] + task.parts[i + 1 :]
@@ -148,6 +152,12 @@ def seq(task: Task, k: str = TRUE) -> str:
     if isinstance(task, Guarded):
         return conj(seq(task.task, k), *task.guards)
     raise TypeError(f"not a task: {task!r}")
+
+
+def _upward_closed(k: str) -> bool:
+    """Whether ``k`` is built from eventualities only (true, F, X F, &, |): then if it holds at a step it
+    holds at every earlier one. Guards (G), untils and negations are not."""
+    return not any(op in k for op in ("G(", " U ", "!", "WX", "->"))
 
 
 def now(task: Task, k: str) -> str:

@@ -199,6 +199,11 @@ MANUAL = {
     "use": ("go", "Trajectory"),
     "pass_through": ("go", "Trajectory"),
     "go_through": ("go", "Trajectory"),
+    "end": ("go", "Destination"),  # "end at the green room", "end up in the blue room"
+    "end_up": ("go", "Destination"),
+    "arrive": ("go", "Destination"),
+    "finish": ("go", "Destination"),
+    "stop": ("go", "Destination"),
 }
 NOUN_LEXFILES = {"03", "05", "06", "07", "08", "09", "14", "15", "17", "20", "23", "25", "27"}  # noun.* ids
 COLOURS = (

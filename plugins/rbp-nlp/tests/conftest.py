@@ -6,6 +6,9 @@ import os
 from pathlib import Path
 
 import pytest
+import torch
+
+torch.set_num_threads(1)  # one thread per process: two threads on two shared cores are slower
 
 SHARED_MODELS = Path(__file__).resolve().parents[3] / ".." / "shared" / "models" / "stanza-en"
 
