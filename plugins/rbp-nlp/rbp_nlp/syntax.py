@@ -147,6 +147,64 @@ def domain_nouns(vocabulary: Any, lexicon: Any) -> set[str]:
 PREPOSITIONS = {"towards", "toward", "through", "into", "via", "onto", "across", "past", "throught", "thru"}
 
 
+AGENT_NOUNS = {"robot", "agent", "drone", "you"}
+
+
+def verb_lemma(word: str, lexicon: Any) -> str:
+    """The base form of an inflected verb the lexicon knows ("moves" -> "move", "entered" -> "enter")."""
+    if lexicon.is_verb(word):
+        return word
+    for suffix, repl in (
+        ("ies", "y"),
+        ("es", ""),
+        ("s", ""),
+        ("ied", "y"),
+        ("ed", ""),
+        ("ed", "e"),
+        ("d", ""),
+        ("ing", ""),
+        ("ing", "e"),
+    ):
+        if word.endswith(suffix) and lexicon.is_verb(word[: -len(suffix)] + repl):
+            return word[: -len(suffix)] + repl
+    return word
+
+
+def repair_objects(parse: Parse, is_predicate) -> None:
+    """Give an object back to a transitive verb the parser left without one when a noun phrase follows it
+    at once ("to reach the green room do not go ...": the parser made "room" the subject of "go")."""
+    for v in parse:
+        if not is_predicate(v) or any(k.rel in ("obj", "obl", "iobj") for k in parse.children(v.id)):
+            continue
+        j = v.id + 1
+        while (
+            j <= len(parse)
+            and parse.words[j].upos in ("DET", "PRON")
+            and parse.words[j].rel in ("det", "nmod:poss")
+        ):
+            j += 1
+        if j > len(parse):
+            continue
+        t = parse.words[j]
+        while t.rel in ("amod", "compound", "det", "nummod") and t.head > t.id:
+            t = parse.words[t.head]
+        if t.head == v.id or t.id <= v.id or is_predicate(t):
+            continue
+        nominal = t.upos in ("NOUN", "PROPN") or (
+            t.upos == "ADJ" and t.rel in ("xcomp", "obj", "nsubj", "obl")
+        )
+        if (
+            nominal
+            and t.rel in ("nsubj", "xcomp", "obj", "obl", "nmod", "conj")
+            and not parse.children(t.id, "case")
+        ):
+            old = parse.words[t.head] if t.head else None
+            if old is not None and t.id in old.children:
+                old.children.remove(t.id)
+            t.head, t.deprel = v.id, "obj"
+            v.children.append(t.id)
+
+
 def constrain_tags(doc: Any, nouns: set[str], lexicon: Any) -> None:
     """Fix tags the domain and the lexicon are sure of, before parsing: domain nouns are nouns; an
     imperative's first word (sentence-initial, or after "then"), when the lexicon knows it as a verb and it
@@ -167,14 +225,16 @@ def constrain_tags(doc: Any, nouns: set[str], lexicon: Any) -> None:
             ):
                 w.upos, w.xpos, w.feats, w.lemma = "ADJ", "JJ", "Degree=Pos", low  # "pink room"
             elif (
-                previous in nouns
+                (previous in nouns or previous in AGENT_NOUNS or not lexicon.is_noun(low))
                 and w.upos in ("NOUN", "ADJ", "PROPN")
-                and lexicon.is_verb(low)
+                and lexicon.is_verb(verb_lemma(low, lexicon))
                 and low not in nouns
                 and i + 1 < len(sentence.words)
             ):
-                # "go to red room push chair to blue room": a verb right after a complete noun phrase
-                w.upos, w.xpos, w.feats, w.lemma = "VERB", "VB", "Mood=Imp|VerbForm=Fin", low
+                # "go to red room push chair to blue room", "the robot moves ...": a verb after a complete
+                # noun phrase; "avoiding blue navigate to green": a word WordNet has no noun for
+                w.upos, w.xpos, w.feats = "VERB", "VB", "Mood=Imp|VerbForm=Fin"
+                w.lemma = verb_lemma(low, lexicon)
             elif (
                 (i == 0 or previous in ("then", ",", "and"))
                 and w.upos in ("NOUN", "ADJ", "PROPN")

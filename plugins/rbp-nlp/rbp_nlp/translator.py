@@ -12,7 +12,15 @@ from rbp_nlp.clauses import Segmenter
 from rbp_nlp.grounding import GroundingError
 from rbp_nlp.lexicon import lexicon
 from rbp_nlp.semantics import Interpreter, SemanticError
-from rbp_nlp.syntax import Parse, constrain_tags, domain_nouns, from_stanza, normalise, restore_null_subjects
+from rbp_nlp.syntax import (
+    Parse,
+    constrain_tags,
+    domain_nouns,
+    from_stanza,
+    normalise,
+    repair_objects,
+    restore_null_subjects,
+)
 from rbp_nlp.tree import to_ltlf
 from rbplatform.translate import Reading, Translation, TranslationError
 from rbplatform.vocabulary import Vocabulary
@@ -65,7 +73,9 @@ class NLPTranslator:
         )
         doc = pipeline.process(doc, processors="depparse")
         parse = from_stanza(normalised, doc)
-        return restore_null_subjects(parse, lambda w: self.segmenter.is_predicate(parse, w))
+        is_predicate = lambda w: self.segmenter.is_predicate(parse, w)  # noqa: E731
+        repair_objects(parse, is_predicate)
+        return restore_null_subjects(parse, is_predicate)
 
     def translate(self, text: str, vocabulary: Vocabulary) -> Translation:
         from rbplatform.logic import FormulaSyntaxError
