@@ -44,11 +44,12 @@ def compose(overrides: list[str]) -> dict:
 
 
 # -- ours ---------------------------------------------------------------------------------------------
-def ours_fps(env_id: str, updates: int, seed: int) -> float:
+def ours_fps(env_id: str, updates: int, seed: int, workers: int = 1) -> float:
     from rbplatform.train.ppo import train
 
     cfg = compose(
         [
+            f"algo.collector_workers={workers}",
             f"env.id={env_id}",
             f"seed={seed}",
             f"algo.total_frames={2048 * (updates + 1)}",
@@ -143,15 +144,17 @@ def _worker(side: str, env_id: str, updates: int, seed: int) -> float:
 
 
 def run_fps(args) -> None:
-    results: dict[str, list[float]] = {"rbplatform": [], "torch-ac": []}
+    results: dict[str, list[float]] = {"rbplatform": [], "rbplatform-2proc": [], "torch-ac": []}
     for r in range(args.rounds):
         results["rbplatform"].append(_worker("ours", args.env, args.updates, r))
+        results["rbplatform-2proc"].append(_worker("ours2", args.env, args.updates, r))
         results["torch-ac"].append(_worker("torch-ac", args.env, args.updates, r))
         print(f"round {r}: " + ", ".join(f"{k} {v[-1]:.0f}" for k, v in results.items()), flush=True)
     med = {k: statistics.median(v) for k, v in results.items()}
+    ratios = {k: v / med["torch-ac"] for k, v in med.items()}
     print(
         json.dumps(
-            {"env": args.env, "rounds": results, "median": med, "ratio": med["rbplatform"] / med["torch-ac"]},
+            {"env": args.env, "rounds": results, "median": med, "ratio_to_torch_ac": ratios},
             indent=2,
         )
     )
@@ -171,6 +174,7 @@ def episodes_to(env_id: str, seed: int, max_frames: int, extra: list[str]) -> di
             *extra,
         ]
     )
+    fpb = int(cfg["algo"]["frames_per_batch"])
     window: deque[bool] = deque(maxlen=1000)
     seen = {"episodes": 0, "frames": 0, "to_95": None, "to_99": None, "frames_to_99": None}
     start = time.perf_counter()
@@ -184,8 +188,8 @@ def episodes_to(env_id: str, seed: int, max_frames: int, extra: list[str]) -> di
                 seen["to_95"] = seen["episodes"]
             if len(window) == 1000 and seen["to_99"] is None and rate >= 0.99:
                 seen["to_99"] = seen["episodes"]
-        seen["frames"] += 2048
-        if seen["frames"] % (2048 * 10) == 0:
+        seen["frames"] += fpb
+        if seen["frames"] % (fpb * 10) == 0:
             print(
                 f"  seed {seed}: {seen['frames']} frames, {seen['episodes']} episodes, rolling success "
                 f"{sum(window) / max(len(window), 1):.3f}",
@@ -217,8 +221,10 @@ def run_sample(args) -> None:
 def main() -> int:
     if sys.argv[1:2] == ["worker"]:
         side, env_id, updates, seed = sys.argv[2:6]
-        measure = ours_fps if side == "ours" else torch_ac_fps
-        print(measure(env_id, int(updates), int(seed)))
+        if side == "torch-ac":
+            print(torch_ac_fps(env_id, int(updates), int(seed)))
+        else:
+            print(ours_fps(env_id, int(updates), int(seed), workers=2 if side == "ours2" else 1))
         return 0
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="mode", required=True)

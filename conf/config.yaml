@@ -25,7 +25,8 @@ checkpoint:
 
 eval:
   episodes: 100     # evaluation of the final policy (0 to skip)
-  greedy: true      # argmax actions; false samples from the policy
+  greedy: false     # sample from the policy (a memoryless agent acting greedily can loop forever);
+                    # true takes argmax actions
   gif_episodes: 3   # episodes recorded in the evaluation GIF (0 for none)
 
 hydra:

@@ -4,11 +4,12 @@
         --group vanilla=vanilla_observed --group bolt=open_box \\
         --metric train/success_rate --metric train/bolt_open_box_satisfaction --out open_box.png
 
-Each ``--group LABEL=EXPERIMENT[:TAG=VALUE]`` selects the finished runs of an MLflow experiment (optionally
-filtered by a tag or param); per group, each metric's per-batch history is smoothed over ``--smooth``
-batches, put on a common frame grid, and drawn as the mean over runs with a band from the lowest to the
-highest run. The table gives, per group and metric, mean ± standard deviation over runs of the last
-``--last`` batches' mean, and of each ``eval/`` metric.
+Each ``--group LABEL=EXPERIMENT[:TAG=VALUE][@BOLT]`` selects the finished runs of an MLflow experiment
+(optionally filtered by a tag or param); ``{bolt}`` in a metric name stands for the group's ``BOLT`` (the
+same bolt may be named differently in two experiments). Per group, each metric's per-batch history is
+smoothed over ``--smooth`` batches, put on a common frame grid, and drawn as the mean over runs with a
+band from the lowest to the highest run. The table gives, per group and metric, mean ± standard
+deviation over runs of the last ``--last`` batches' mean, and of each ``eval/`` metric.
 """
 
 from __future__ import annotations
@@ -53,7 +54,7 @@ def curve(client: MlflowClient, run_id: str, metric: str, smooth: int) -> tuple[
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tracking-uri", default="sqlite:///mlruns.db")
-    parser.add_argument("--group", action="append", required=True, help="LABEL=EXPERIMENT[:KEY=VALUE]")
+    parser.add_argument("--group", action="append", required=True, help="LABEL=EXPERIMENT[:KEY=VALUE][@BOLT]")
     parser.add_argument("--metric", action="append", required=True)
     parser.add_argument("--smooth", type=int, default=5)
     parser.add_argument("--last", type=int, default=10)
@@ -62,9 +63,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", help="write the table as JSON here")
     args = parser.parse_args(argv)
     client = MlflowClient(args.tracking_uri)
-    groups = {}
+    groups, bolts = {}, {}
     for g in args.group:
         label, _, spec = g.partition("=")
+        spec, _, bolts[label] = spec.partition("@")
         groups[label] = runs_of(client, spec)
 
     table: dict[str, dict[str, str]] = {}
@@ -81,19 +83,20 @@ def main(argv: list[str] | None = None) -> int:
             "runs": [r.info.run_id for r in runs],
             "seeds": [r.data.params.get("seed") for r in runs],
         }
-        for ax, metric in zip(axes[0], args.metric, strict=True):
+        for ax, template in zip(axes[0], args.metric, strict=True):
+            metric = template.format(bolt=bolts[label])
             curves = [curve(client, r.info.run_id, metric, args.smooth) for r in runs]
             curves = [c for c in curves if len(c[0])]
             finals = [float(np.mean(v[-args.last :])) for _, v in curves]
             if finals:
                 spread = statistics.stdev(finals) if len(finals) > 1 else 0.0
-                table[label][metric] = f"{statistics.mean(finals):.3f} ± {spread:.3f}"
-                raw[label][metric] = finals
+                table[label][template] = f"{statistics.mean(finals):.3f} ± {spread:.3f}"
+                raw[label][template] = finals
                 grid = np.linspace(max(c[0][0] for c in curves), min(c[0][-1] for c in curves), 200)
                 ys = np.stack([np.interp(grid, s, v) for s, v in curves])
                 line = ax.plot(grid, ys.mean(0), label=f"{label} (n={len(curves)})")[0]
                 ax.fill_between(grid, ys.min(0), ys.max(0), color=line.get_color(), alpha=0.2)
-            ax.set_title(metric, fontsize=9)
+            ax.set_title(template.replace("{bolt}", "<bolt>"), fontsize=9)
             ax.set_xlabel("frames")
         eval_keys = sorted(
             {k for r in runs for k in r.data.metrics if k.startswith("eval/") and "_ci_" not in k}
@@ -101,8 +104,9 @@ def main(argv: list[str] | None = None) -> int:
         for key in eval_keys:
             values = [r.data.metrics[key] for r in runs if key in r.data.metrics]
             spread = statistics.stdev(values) if len(values) > 1 else 0.0
-            table[label][key] = f"{statistics.mean(values):.3f} ± {spread:.3f}"
-            raw[label][key] = values
+            name = key.replace(f"_{bolts[label]}_", "_<bolt>_") if bolts[label] else key
+            table[label][name] = f"{statistics.mean(values):.3f} ± {spread:.3f}"
+            raw[label][name] = values
     axes[0][0].legend(fontsize=8)
     if args.title:
         fig.suptitle(args.title, fontsize=10)

@@ -1,7 +1,7 @@
 """Evaluation of a trained policy: mission success and per-bolt satisfaction with 95% intervals, and a GIF.
 
-    rbp-eval outputs/2026-01-01/12-00-00 --episodes 200            # greedy actions
-    rbp-eval path/to/last.pt --sampled --gif eval.gif --log         # sampled; log eval/* to the run
+    rbp-eval outputs/2026-01-01/12-00-00 --episodes 200            # sampled actions
+    rbp-eval path/to/last.pt --greedy --gif eval.gif --log          # argmax; log eval_greedy/* to the run
 
 Each sub-environment runs a fixed share of the episodes, so short episodes are not over-represented.
 """
@@ -243,8 +243,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("checkpoint", help="a checkpoint .pt file, its folder, or the run's output folder")
     parser.add_argument("--episodes", type=int, default=100)
     mode = parser.add_mutually_exclusive_group()
-    mode.add_argument("--greedy", dest="greedy", action="store_true", default=True, help="argmax (default)")
-    mode.add_argument("--sampled", dest="greedy", action="store_false", help="sample from the policy")
+    mode.add_argument("--greedy", dest="greedy", action="store_true", default=False, help="argmax actions")
+    mode.add_argument("--sampled", dest="greedy", action="store_false", help="sample actions (default)")
     parser.add_argument("--seed", type=int, default=12345)
     parser.add_argument("--gif", help="save the first --gif-episodes episodes of one env as this GIF")
     parser.add_argument("--gif-episodes", type=int, default=3)

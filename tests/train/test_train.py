@@ -178,7 +178,7 @@ def test_killed_run_resumes_into_the_same_mlflow_run(store, tmp_path):
 
 
 def _train_eval(make_cfg, tmp_path, *overrides):
-    cfg = make_cfg(*CORRIDOR, STEP_BACK, "algo.total_frames=6144", "seed=3", *overrides)
+    cfg = make_cfg(*CORRIDOR, STEP_BACK, "algo.total_frames=6144", "seed=3", "eval.greedy=true", *overrides)
     return run(cfg)
 
 
