@@ -43,6 +43,7 @@ DOCS = ROOT / "docs" / "benchmarks.md"
 SECTION = "## Logic compiler"
 RANDOM = "random formulas"
 QUICK_SIZES = {"random formulas": (4, 8)}
+EXTRA_OURS = 4
 SKIPPED = "skipped (timed out at a smaller n)"
 
 
@@ -77,6 +78,7 @@ def _worker_ours(cells: list[dict], skip: list[int], timeout: float) -> list[dic
         seconds, states = [], []
         try:
             for text in cell["texts"]:
+                dfa = None  # free the previous automaton outside the timed region
                 gc.collect()
                 signal.setitimer(signal.ITIMER_REAL, timeout)
                 start = time.perf_counter()
@@ -220,7 +222,7 @@ def median(runs: list[float]) -> float | None:
 def run(args) -> dict:
     cells = cells_to_run(args.quick)
     jobs = [{"family": c["family"], "texts": [gen.to_ours(t) for t in c["trees"]]} for c in cells]
-    ours = time_ours(jobs, args.repeats + 2, args.timeout)  # cheap: two more repeats
+    ours = time_ours(jobs, args.repeats + EXTRA_OURS, args.timeout)  # ours is cheap: more repeats
     given_up: dict[tuple[str, str], bool] = {}
     with tempfile.TemporaryDirectory(prefix="rbp-bench-ltlf2dfa-") as tmp:
         package_copy = _copy_ltlf2dfa(Path(tmp))
@@ -281,7 +283,7 @@ def _ratio(cell: dict, tool: str) -> str:
     if theirs is None:
         limit = cell[tool].get("limit_s")
         return f"> {limit / mine:.0f}x" if limit else "-"
-    return f"{theirs / mine:.1f}x" if theirs / mine < 10 else f"{theirs / mine:.0f}x"
+    return _times(theirs / mine)
 
 
 def _states(cell: dict) -> str:
@@ -308,6 +310,10 @@ def table(results: dict) -> str:
     return "\n".join([HEADER, *(_row(cell) for cell in results["cells"])])
 
 
+def _times(ratio: float) -> str:
+    return f"{ratio:.2f}x" if ratio < 1 else f"{ratio:.1f}x" if ratio < 10 else f"{ratio:.0f}x"
+
+
 def summary(results: dict) -> list[str]:
     """The issue's targets, measured: never slower than MONA; >= 100x and n=64 under 1 s where linear."""
     lines = []
@@ -320,12 +326,14 @@ def summary(results: dict) -> list[str]:
         ]
         if not both:
             continue
-        slower = [f"n = {n} ({r:.2f}x)" for n, r in both if r < 1]
-        line = f"- **{name}**: MONA/ours {min(r for _, r in both):.2g}x to {max(r for _, r in both):.3g}x"
+        slower = [f"n = {n} ({_times(r)})" for n, r in both if r < 1]
+        line = (
+            f"- **{name}**: MONA/ours {_times(min(r for _, r in both))} to {_times(max(r for _, r in both))}"
+        )
         line += f"; slower than MONA at {', '.join(slower)}" if slower else "; never slower than MONA"
         if rows[0]["linear"]:
             n_last, r_last = both[-1]
-            line += f"; {r_last:.0f}x at n = {n_last}, the largest n both finished"
+            line += f"; {_times(r_last)} at n = {n_last}, the largest n both finished"
             at_64 = [median(c["ours"]["runs"]) for c in rows if c["n"] == 64 and c["ours"]["runs"]]
             if at_64:
                 line += f"; ours at n = 64: {at_64[0] * 1000:.0f} ms"
@@ -368,7 +376,7 @@ def write_docs(results: dict, markdown: str, command: str) -> None:
             f"{', '.join(f'{x:.1f}' for x in m['load_average_at_end'])}.",
             "",
             NOTES.format(
-                repeats_ours=results["repeats"] + 2,
+                repeats_ours=results["repeats"] + EXTRA_OURS,
                 repeats=results["repeats"],
                 timeout=results["timeout_s"],
             ),
