@@ -64,6 +64,13 @@ class State:
 
 
 _END = operator.attrgetter("end")
+CUBE_PAIRS = 64  # beyond this many cube pairs, absorption only drops supersets (cheap, still sound)
+
+
+def _subset_implies(c: frozenset, d: frozenset) -> bool:
+    return d <= c
+
+
 MAX_CUBES = 256  # beyond this a Boolean combination of the user's stays one opaque obligation
 
 
@@ -265,8 +272,19 @@ class Terms:
         key = (x.id, y.id)
         st = self._state_or.get(key)
         if st is None:
-            st = self._state_or[key] = self._state(self._absorb(x.cubes | y.cubes))
+            st = self._state_or[key] = self._state(self._absorb_across(x.cubes, y.cubes))
         return st
+
+    def _absorb_across(self, xs: frozenset, ys: frozenset) -> frozenset:
+        """The union of two absorbed cube sets, absorbed: only cubes from different sides compare."""
+        common = xs & ys
+        only_x, only_y = xs - common, ys - common
+        if not only_x or not only_y:
+            return xs | ys
+        implies = self._cube_implies if len(only_x) * len(only_y) <= CUBE_PAIRS else _subset_implies
+        drop_x = {c for c in only_x if any(implies(c, d) for d in ys)}
+        drop_y = {d for d in only_y if any(implies(d, c) for c in xs if c not in drop_x)}
+        return (xs | ys) - drop_x - drop_y
 
     def state_and(self, x: State, y: State) -> State:
         if x is y or y is self.true_state:
@@ -400,7 +418,7 @@ class Terms:
         """Drop every cube that implies another (``C | D == D`` when ``C -> D``)."""
         if len(cubes) <= 1:
             return cubes
-        if len(cubes) > MAX_CUBES:
+        if len(cubes) > MAX_CUBES or len(cubes) ** 2 > CUBE_PAIRS:
             return frozenset(c for c in cubes if not any(d < c for d in cubes))
         order = sorted(cubes, key=len)
         kept: list[frozenset] = []
@@ -414,11 +432,24 @@ class Terms:
         return frozenset(kept)
 
     def _cube_implies(self, c: frozenset, d: frozenset) -> bool:
+        """Sound test that cube ``c`` implies cube ``d``: each term of ``d`` is implied by one of ``c``."""
         if d <= c:
             return True
-        implies = self.implies
+        implies, known = self.implies, self._implies
         only_c = c - d
-        return all(any(implies(x, y) for x in only_c) for y in d - c)
+        for y in d - c:
+            yid, implier_ops = y.id, _IMPLIERS[y.op]
+            for x in only_c:
+                if x.op not in implier_ops:
+                    continue
+                r = known.get(x.id << 32 | yid)
+                if r is None:
+                    r = implies(x, y)
+                if r:
+                    break
+            else:
+                return False
+        return True
 
     def show_state(self, st: State) -> str:
         if not st.cubes:
