@@ -99,9 +99,13 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         result = train(
             data, output_dir, tracker=tracker, resume=state, setup=setup, progress=data["progress"]
         )
-        log_learning_curve(tracker, result.history, setup.bolt_names, output_dir)
-        tracker.log_artifact(result.checkpoint, "checkpoints")
-        evaluation = evaluate_and_log(data, result, tracker, output_dir)
+        if state is not None and result.updates == state.update:  # the run had already reached its budget
+            print(f"rbp-train: nothing to do: the checkpoint already has {result.frames} frames")
+            evaluation = {}
+        else:
+            log_learning_curve(tracker, result.history, setup.bolt_names, output_dir)
+            tracker.log_artifact(result.checkpoint, "checkpoints")
+            evaluation = evaluate_and_log(data, result, tracker, output_dir)
         status = "FINISHED"
     except KeyboardInterrupt:
         status = "KILLED"
