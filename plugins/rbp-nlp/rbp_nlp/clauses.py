@@ -146,6 +146,7 @@ class Segmenter:
 
     def __init__(self, lexicon: Lexicon):
         self.lexicon = lexicon
+        self.trailing_adverbs: set[str] = set()
 
     # ---- predicates -------------------------------------------------------------------------------------
     def is_predicate(self, parse: Parse, w: Word) -> bool:
@@ -237,14 +238,18 @@ class Segmenter:
                 fixed = [f.lem for f in parse.children(k.id, "fixed")]
                 mark = "_".join([k.lem, *fixed])
                 if mark in SUBORDINATORS or k.lem in SUBORDINATORS:
-                    clause.subordinator = mark if mark in SUBORDINATORS else k.lem
+                    new = mark if mark in SUBORDINATORS else k.lem
+                    if clause.subordinator not in ("until", "till"):  # "until after you ...": until
+                        clause.subordinator = new
             elif k.rel == "aux" and k.lem in NEGATIONS:
                 clause.negated = True
             elif k.rel in ("cc",) and k.lem in ("and", "or", "but", "either", "then", "&"):
                 clause.coordinator = "then" if k.lem == "then" else k.lem
         if clause.subordinator == "to" and v.rel not in ("advcl", "xcomp", "acl"):
             clause.subordinator = None
+        self.trailing_adverbs = set()
         self._arguments(parse, clause, v, preds)
+        clause.adverbs |= self.trailing_adverbs
         clause.count = self._count(parse, clause)
         return clause
 
@@ -420,6 +425,9 @@ class Segmenter:
             np.head, mods[:] = "", [w.lem]
         for k in parse.children(w.id):
             if k.id in preds and k.rel not in ("acl", "acl:relcl"):
+                continue
+            if k.id > w.id and k.lem in BEFORE_ADVERBS | SEQUENCE_ADVERBS | {"again", "only", "too"}:
+                self.trailing_adverbs.add(k.lem)  # "through landmark one first": the clause's adverb
                 continue
             if (
                 k.rel in ("amod", "compound", "nummod", "flat", "nmod:npmod", "obl:npmod")

@@ -39,7 +39,6 @@ STOP = {
     "same",
     "just",
     "only",
-    "one",
     "'s",
 }
 # Heads that refer to "the thing at hand" rather than naming a kind.

@@ -203,6 +203,7 @@ class Interpreter:
                     atom = self.place_atom(np, extra)
             else:
                 atom = self.place_atom(np, extra)
+            self.notes.append(f"ground {np.text!r} -> {'not ' if np.negated else ''}{atom}")
             (negatives if np.negated or arg.role == "Except" else positives).append(atom)
         if not positives:
             return "", negatives
@@ -267,7 +268,8 @@ class Interpreter:
         if self.objects and "go" in concepts and has_dest and has_obj and "carry" in concepts:
             return "carry"
         if set(concepts) & {"keep", "stay"} and (
-            any(a.preposition in ("out_of", "away_from", "off", "clear_of", "out") for a in c.arguments)
+            c.adverbs & {"away", "clear"}
+            or any(a.preposition in ("out_of", "away_from", "off", "clear_of", "out") for a in c.arguments)
             or any(w.deprel == "compound:prt" and w.lem in ("out", "away", "off") for w in self._kids(c))
         ):
             return "avoid"  # "keep out of the yellow room", "stay away from the red room"
@@ -279,6 +281,7 @@ class Interpreter:
         return next(k for k in order if k in concepts)
 
     def _frame(self, c: Clause, concept: str) -> Meaning:
+        self.notes.append(f"frame of {c.lemma!r}: {concept}")
         if concept in ("go", "find", "continue", "be", "leave"):
             return self._motion(c, concept)
         if concept in ("get", "open"):
@@ -321,7 +324,10 @@ class Interpreter:
             return Meaning("maintain", None, cond, [], c)
         if concept == "avoid":
             conds = []
+            goals = [a for a in c.arguments if a.role == "Destination" and a.preposition and self.relevant(a)]
             for a in c.arguments:
+                if a in goals:
+                    continue
                 if not self.relevant(a):
                     continue
                 cond, _negs = self.condition(a)
@@ -329,6 +335,10 @@ class Interpreter:
                     conds.append(cond)
             if not conds:
                 raise SemanticError(f"{c.verb.text!r}: avoid what?", [c.verb.id])
+            if goals:
+                # "avoid the red room on your way to the blue room"
+                goal = self.condition(goals[-1])[0]
+                return Meaning("achieve", Reach(goal), goal, [f"G({neg(disj(*conds))})"], c)
             return Meaning("avoid", None, disj(*conds), [], c)
         raise SemanticError(f"no frame for the verb {c.verb.text!r}", [c.verb.id])
 
@@ -532,6 +542,10 @@ class Interpreter:
                 raise SemanticError(f"{c.verb.text!r}: not doing what?", [c.verb.id])
             if m.kind == "avoid":
                 return Meaning("maintain", None, cond, m.guards, c)  # "do not avoid" - rare
+            if "leave" in c.concepts and c.roles("Initial_Location", "Theme", "Destination", "Location"):
+                # "don't leave the third floor": stay there
+                place = self.condition(next(a for a in c.arguments if self.relevant(a)))[0]
+                return Meaning("maintain", None, place, m.guards, c)
             paths = [self.condition(a)[0] for a in c.roles("Trajectory") if self.relevant(a)]
             dests = [a for a in c.roles("Destination", "Goal") if self.relevant(a)]
             if paths and dests and m.kind == "achieve":
@@ -541,8 +555,6 @@ class Interpreter:
             # "never go through X", "do not go to X": every place the clause mentions is avoided
             places = [s.condition for s in _reaches(m.task)] if m.task else [cond]
             return Meaning("avoid", None, disj(*places) if places else cond, m.guards, c)
-        if "always" in c.adverbs and m.kind == "achieve" and m.condition and m.task is not None:
-            return Meaning("maintain", None, m.condition, m.guards, c)
         return m
 
     # ---- combination ------------------------------------------------------------------------------------
@@ -801,7 +813,8 @@ class Interpreter:
                 main.clause,
             )
         if marker in ("whenever", "if", "every_time", "each_time", "wherever"):
-            trigger = sub.condition
+            # the trigger is what completes the clause: the event ("you pick up a key"), not its after-state
+            trigger = sub.task.condition if isinstance(sub.task, Reach) else sub.condition
             if trigger is None:
                 raise SemanticError("'whenever' needs a condition", sub_first.word_ids if sub_first else [])
             body = main.as_task()

@@ -1,0 +1,50 @@
+"""A CI-sized evaluation through the harness: BabyAI missions of every level, and a fixed CleanUp sample."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from rbplatform.evaluation import Example, evaluate
+
+CLEANUP = (
+    Path(__file__).resolve().parents[3]
+    / ".."
+    / "shared"
+    / "data"
+    / "nl2ltl"
+    / "gopalan18_cleanup_human.jsonl"
+)
+
+
+def test_babyai_missions_of_every_level(translator, babyai):
+    from rbp_babyai.dataset import babyai_levels, build
+
+    rows = build(babyai_levels(), seeds=2)
+    examples = [Example(r["nl"], r["ltl"], r["category"]) for r in rows]
+    report = evaluate(translator, examples, babyai, dataset="babyai x 2 seeds")
+    assert len({e.category for e in examples}) == len(babyai_levels())
+    failures = [(o.example.nl, o.formula or o.error) for o in report.failures]
+    assert report.accuracy == 1.0, failures
+
+
+def test_bolt_sentences_that_name_babyai_fluents(translator, babyai):
+    bolt = Path(__file__).resolve().parents[3] / "data" / "eval" / "bolt_sentences.jsonl"
+    if not bolt.is_file():
+        pytest.skip("data/eval/bolt_sentences.jsonl is not there")
+    rows = [json.loads(line) for line in bolt.read_text().splitlines() if line.strip()]
+    examples = [Example(r["nl"], r["ltl"], r.get("category", "")) for r in rows]
+    report = evaluate(translator, examples, babyai)
+    assert report.accuracy == 1.0, [(o.example.nl, o.formula or o.error) for o in report.failures]
+
+
+@pytest.mark.skipif(not CLEANUP.is_file(), reason="../shared/data/nl2ltl is not beside the project")
+def test_cleanup_world_sample(translator):
+    rows = [json.loads(line) for line in CLEANUP.read_text().splitlines() if line.strip()]
+    sample = rows[::12]  # 72 human-written commands, every gold pattern; no training on any of them
+    examples = [Example(r["nl"], r["ltl_std"]) for r in sample]
+    report = evaluate(translator, examples)
+    # 66/72 when written (the full set's numbers and failure analysis: docs/translators-nlp.md)
+    assert report.accuracy >= 0.88, [(o.example.nl, o.formula or o.error) for o in report.failures]
