@@ -7,7 +7,8 @@
 steps = 2,048 frames, 4 epochs of 256-frame minibatches — for ``--updates`` updates after one warm-up
 update, alternating rounds; torch-ac with its ParallelEnv of 16 processes (its default, as its users run
 it) and the MiniGrid CNN of rl-starter-files (re-implemented here: conv 16-32-64 with 2×2 kernels, 64-unit
-tanh heads, no memory, no text); ours with its default BabyAI FiLM agent, which also reads the instruction.
+tanh heads, no memory, no text); ours with its default BabyAI FiLM agent, which also reads the instruction,
+in the training process and (``rbplatform-2proc``) with two ``MultiSyncCollector`` worker processes.
 
 ``sample``: ours on BabyAI-GoToRedBallGrey-v0 until the success rate over the last 1,000 episodes reaches
 99% (and 95%), per seed; prints the episode counts and their median.

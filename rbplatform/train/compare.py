@@ -9,7 +9,8 @@ Each ``--group LABEL=EXPERIMENT[:TAG=VALUE][@BOLT]`` selects the finished runs o
 same bolt may be named differently in two experiments). Per group, each metric's per-batch history is
 smoothed over ``--smooth`` batches, put on a common frame grid, and drawn as the mean over runs with a
 band from the lowest to the highest run. The table gives, per group and metric, mean ± standard
-deviation over runs of the last ``--last`` batches' mean, and of each ``eval/`` metric.
+deviation over runs of the last ``--last`` batches' mean, and of each ``eval*/`` metric
+(``rbp-eval --log`` adds ``eval_sampled/``).
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 from mlflow.tracking import MlflowClient
+
+EVAL_PREFIXES = ("eval/", "eval_sampled/", "eval_greedy/")
 
 
 def runs_of(client: MlflowClient, spec: str) -> list:
@@ -99,7 +102,12 @@ def main(argv: list[str] | None = None) -> int:
             ax.set_title(template.replace("{bolt}", "<bolt>"), fontsize=9)
             ax.set_xlabel("frames")
         eval_keys = sorted(
-            {k for r in runs for k in r.data.metrics if k.startswith("eval/") and "_ci_" not in k}
+            {
+                k
+                for r in runs
+                for k in r.data.metrics
+                if k.startswith(("eval/", "eval_sampled/", "eval_greedy/")) and "_ci_" not in k
+            }
         )
         for key in eval_keys:
             values = [r.data.metrics[key] for r in runs if key in r.data.metrics]
