@@ -40,8 +40,14 @@ def _compile(text: str, args: argparse.Namespace):
 
 
 def _record(text: str, args: argparse.Namespace) -> dict:
+    from rbplatform.logic import DenseTableError
+
     dfa, seconds = _compile(text, args)
-    return {"formula": str(dfa.formula), **dfa.as_dict(), "compile_seconds": round(seconds, 6)}
+    try:
+        table = dfa.as_dict()
+    except DenseTableError as exc:
+        raise RbpError(f"{exc.args[0].split(';')[0]}: too big for JSON; use --format text or dot") from None
+    return {"formula": str(dfa.formula), **table, "compile_seconds": round(seconds, 6)}
 
 
 def run(args: argparse.Namespace) -> int:
