@@ -271,6 +271,13 @@ class Segmenter:
                 or low in BEFORE_ADVERBS
                 or low in ("immediately", "directly", "always", "straight", "again", "also")
             ):
+                head = parse.words[w.head] if w.head else None
+                ordinal = w.rel in ("amod", "compound", "nummod") and head is not None and head.id > w.id
+                if ordinal:
+                    continue  # "the first floor", "the next room": an ordinal of the noun after it
+                if low in BEFORE_ADVERBS | {"again", "too"} and w.head in clauses and w.head < w.id:
+                    clauses[w.head].adverbs.add(low)  # "go through the purple room first, then ..."
+                    continue
                 if w.rel in ("advmod", "amod", "obl", "discourse", "cc", "mark", "dep", "compound"):
                     c.adverbs.add(low)
             elif low in NEGATIONS and w.rel in ("advmod", "neg", "aux", "discourse", "det") and w.head == nxt:
@@ -404,6 +411,12 @@ class Segmenter:
         return out, connective
 
     def noun_phrase(self, parse: Parse, w: Word, preds: set[int], items: list) -> NounPhrase:
+        if w.lem in BEFORE_ADVERBS | SEQUENCE_ADVERBS:
+            # "through the purple room first", parsed with "first" as the phrase's head
+            nouns = [k for k in parse.children(w.id) if k.upos in ("NOUN", "PROPN") and k.id < w.id]
+            if nouns:
+                self.trailing_adverbs.add(w.lem)
+                return self.noun_phrase(parse, nouns[-1], preds, items)
         if w.lem in PART_NOUNS:
             whole = [k for k in parse.children(w.id, "nmod") if self._preposition(parse, k) == "of"]
             if whole:

@@ -403,9 +403,23 @@ class Interpreter:
                 for a in list(group):
                     if a.phrases and all(not p.pronoun and self._movable_words(p) for p in a.phrases):
                         self.notes.append(f"{a.phrases[0].text!r}: approaching an object, no proposition")
+                        self.referents.extend(a.phrases)  # "go to the object ... and move it"
                         group.remove(a)
         if concept == "leave" and not dests and not sources:
             sources, dests = dests, []
+        if (
+            concept == "leave"
+            and not dests
+            and sources
+            and not self.objects
+            and all(
+                not self.grounder.mentions_domain(p) or (p.head and not p.modifiers)  # type: ignore[union-attr]
+                for p in sources[-1].phrases
+            )
+        ):
+            # "leave this room": the room the agent is in, which names no proposition
+            self.notes.append(f"{sources[-1].phrases[0].text!r}: where the agent is, no proposition")
+            sources = []
         if concept != "leave" and sources:
             # "go from the blue room to the red room": where the motion starts is not a goal
             self.notes.append(
@@ -514,7 +528,7 @@ class Interpreter:
             cond, _ = self.condition(theme)
             return Meaning("achieve", Reach(cond), cond, [], c)
         # caused motion in a plain domain: the destination with the theme in it ("blue room with chair")
-        theme_np = self._resolve(theme.phrases[0])
+        theme_np = self._resolve(theme.phrases[0], prefer_theme=True)
         words = self._movable_words(theme_np) or [
             w for w in theme_np.words() if not self.lexicon.is_colour(w)
         ]
