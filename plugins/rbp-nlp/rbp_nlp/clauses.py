@@ -499,7 +499,13 @@ class Segmenter:
         if k.low in ("least", "most", "times", "time"):
             return  # "at least/most N times" is a count (see _count), not a place
         prep = self._preposition(parse, k)
-        if k.lem in LOCATIONS or k.lem == "front":
+        if k.lem == "front":
+            whole = [t for t in parse.children(k.id, "nmod") if t.lem not in AGENTS]
+            if whole:  # "push the chair in front of the blue room": a destination of the verb
+                phrases, conn = self._noun_phrases(parse, whole[0], preds, items, "Destination")
+                items.append((whole[0].id, Argument("Destination", phrases, conn, "in_front_of")))
+            return
+        if k.lem in LOCATIONS:
             return  # handled by _location_after
         if k.lem == "next" or prep in ("next_to", "beside", "near"):
             targets = parse.children(k.id, "obl", "nmod") if k.lem == "next" else [k]

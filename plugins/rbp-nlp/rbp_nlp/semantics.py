@@ -258,6 +258,8 @@ class Interpreter:
         if not concepts:
             if c.lemma in ("stop", "end", "finish", "arrive", "wait", "turn", "land", "start"):
                 return "go"
+            if self._is_way(c.arguments):
+                return "go"  # "make your way to the green room"
             raise SemanticError(f"the verb {c.verb.text!r} means nothing this translator knows", [c.verb.id])
         if "carry" in concepts and has_dest and has_obj:
             return "carry"

@@ -204,6 +204,7 @@ MANUAL = {
     "arrive": ("go", "Destination"),
     "finish": ("go", "Destination"),
     "stop": ("go", "Destination"),
+    "lead": ("go", "Destination"),  # "the room which leads to the green room"
 }
 NOUN_LEXFILES = {"03", "05", "06", "07", "08", "09", "14", "15", "17", "20", "23", "25", "27"}  # noun.* ids
 COLOURS = (
