@@ -257,6 +257,10 @@ def machine_facts() -> dict:
     mona_version = subprocess.run([MONA], capture_output=True, text=True, check=False).stdout.splitlines()
     from importlib.metadata import version
 
+    git = subprocess.run(
+        ["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True, text=True
+    )
+
     return {
         "cpu": cpu,
         "cores": os.cpu_count(),
@@ -266,6 +270,7 @@ def machine_facts() -> dict:
         "mona": mona_version[0] if mona_version else "?",
         "ltlf2dfa": version("ltlf2dfa"),
         "date": time.strftime("%Y-%m-%d %H:%M %Z"),
+        "commit": os.environ.get("RBP_BENCH_COMMIT") or git.stdout.strip() or "?",
     }
 
 
@@ -368,7 +373,7 @@ def write_docs(results: dict, markdown: str, command: str) -> None:
         [
             SECTION,
             "",
-            f"Command: `{command}` ({m['date']}).",
+            f"Command: `{command}` ({m['date']}, compiler at commit {m['commit']}).",
             "",
             f"Machine: {m['cpu']}, {m['cores']} cores, Python {m['python']}, {m['platform']}; "
             f"{m['mona']} (Debian), ltlf2dfa {m['ltlf2dfa']}. Load average (1, 5, 15 min) at the start: "
