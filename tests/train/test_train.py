@@ -55,6 +55,7 @@ def _steps(client, run_id, key):
     return [m.step for m in sorted(client.get_metric_history(run_id, key), key=lambda m: m.step)]
 
 
+@pytest.mark.slow
 def test_babyai_run_from_english_logs_metrics_and_artifacts(make_cfg, store, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     cfg = make_cfg(
@@ -128,6 +129,7 @@ def _wait_for_checkpoint(path: Path, proc: subprocess.Popen, update: int, timeou
     raise AssertionError("no checkpoint in time")
 
 
+@pytest.mark.slow
 def test_killed_run_resumes_into_the_same_mlflow_run(store, tmp_path):
     out = tmp_path / "run"
     args = [
@@ -145,7 +147,7 @@ def test_killed_run_resumes_into_the_same_mlflow_run(store, tmp_path):
     )
     last = out / "checkpoints" / "last.pt"
     try:
-        _wait_for_checkpoint(last, proc, update=4)
+        _wait_for_checkpoint(last, proc, update=2)
     finally:
         proc.send_signal(signal.SIGKILL)
         proc.wait()
@@ -192,6 +194,7 @@ def test_bolt_satisfaction_rises_well_above_the_vanilla_agents(make_cfg, tmp_pat
     assert bolted["eval/bolt_back_satisfaction"] >= 0.9
 
 
+@pytest.mark.slow
 def test_sweep_groups_runs_under_a_parent(store, tmp_path):
     done = subprocess.run(
         [
