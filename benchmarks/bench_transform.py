@@ -12,8 +12,16 @@ fluent extractor of the bolt's atoms, collected by torchrl's ``Collector`` with 
   like the bolt's outputs (torchrl's cost of carrying the keys);
 * ``env + BoltTransform``: ``TransformedEnv(env, BoltTransform(bolts))``.
 
+Then the same with the policy training uses (the ``babyai`` FiLM actor-critic of ``rbplatform/agents/``, built
+by ``rbplatform.train.setup.build_agent`` for each env's specs and sampling as PPO's collector does), in four
+setups: the env writing fluents, that env with a BoltTransform, and the training env of the ``vanilla`` and
+the ``open_box`` experiments as ``rbplatform.train.setup.build_setup`` makes them (without a bolt: the bare
+env, no fluents, no ``TransformedEnv``; with it: fluents, object presence, ``Compose(SplitPresence,
+BoltTransform)``).
+
 Rounds alternate the setups so that load from other processes hits them alike; times are CPU seconds of
-this single-threaded process, medians over the rounds, and ratios also as medians of per-round ratios.
+this single-threaded process and wall seconds, medians over the rounds, and ratios also as medians of
+per-round ratios ("paired").
 Also reported: the share of collection time spent inside ``BoltTransform._step`` / ``_reset``. Raw
 numbers go to ``benchmarks/results/bench_transform.json``; ``--docs`` replaces the "BoltTransform
 overhead" section of ``docs/benchmarks.md`` (other sections are kept).
@@ -141,6 +149,32 @@ def make_setups(specs) -> tuple[dict, dict, object]:
     return setups, clock, bolts
 
 
+def collect_rounds(iterators: dict, rounds: int, batches: int, clock: dict, bolted: tuple[str, ...]):
+    """CPU and wall seconds per round of each setup (rounds alternate the setups), and per round the CPU
+    share spent inside a timed BoltTransform, for the setups named in ``bolted``."""
+    for it in iterators.values():  # warm-up: the first batch allocates the buffers
+        next(it)
+    cpu: dict[str, list[float]] = {label: [] for label in iterators}
+    wall: dict[str, list[float]] = {label: [] for label in iterators}
+    inside: dict[str, list[float]] = {label: [] for label in bolted}
+    for _ in range(rounds):
+        for label, it in iterators.items():
+            before = clock["s"]
+            start, start_wall = time.process_time(), time.perf_counter()
+            for _ in range(batches):
+                next(it)
+            cpu[label].append(time.process_time() - start)
+            wall[label].append(time.perf_counter() - start_wall)
+            if label in inside:
+                inside[label].append((clock["s"] - before) / cpu[label][-1])
+    return cpu, wall, inside
+
+
+def paired(new: list[float], ref: list[float]) -> float:
+    """The median of per-round ratios ``new / ref - 1``."""
+    return statistics.median(n / r - 1 for n, r in zip(new, ref, strict=True))
+
+
 def bench(name: str, specs, rounds: int, batches: int) -> dict:
     from torchrl.collectors import Collector
     from torchrl.envs.utils import RandomPolicy
@@ -153,20 +187,10 @@ def bench(name: str, specs, rounds: int, batches: int) -> dict:
         )
         for label, env in setups.items()
     }
-    for it in iterators.values():  # warm-up: the first batch allocates the buffers
-        next(it)
-    times: dict[str, list[float]] = {label: [] for label in setups}
-    inside: list[float] = []
-    for _ in range(rounds):
-        for label, it in iterators.items():
-            before = clock["s"]
-            start = time.process_time()
-            for _ in range(batches):
-                next(it)
-            times[label].append(time.process_time() - start)
-            if label == "env + BoltTransform":
-                inside.append((clock["s"] - before) / times[label][-1])
+    times, wall, shares = collect_rounds(iterators, rounds, batches, clock, ("env + BoltTransform",))
+    inside = shares["env + BoltTransform"]
     med = {label: statistics.median(v) for label, v in times.items()}
+    med_wall = {label: statistics.median(v) for label, v in wall.items()}
     plain, noop, const, bolt = (times[k] for k in setups)
     steps = batches * STEPS_PER_BATCH
     return {
@@ -175,7 +199,11 @@ def bench(name: str, specs, rounds: int, batches: int) -> dict:
         "states": [b.num_states for b in bolts],
         "rules": sum(len(b.rules) for b in bolts),
         "cpu_seconds": times,
+        "wall_seconds": wall,
         "median_s": med,
+        "median_wall_s": med_wall,
+        "wall_overhead": med_wall["env + BoltTransform"] / med_wall["env"] - 1,
+        "paired_wall_overhead": paired(wall["env + BoltTransform"], wall["env"]),
         "frames_per_round": steps * NUM_ENVS,
         "overhead": med["env + BoltTransform"] / med["env"] - 1,
         "paired_overhead": statistics.median(b / p - 1 for b, p in zip(bolt, plain, strict=True)),
@@ -187,6 +215,117 @@ def bench(name: str, specs, rounds: int, batches: int) -> dict:
         "batch_step_us": med["env"] / steps * 1e6,
         "transform_us_per_batch_step": statistics.median(inside) * med["env + BoltTransform"] / steps * 1e6,
     }
+
+
+def training_config(experiment: str) -> dict:
+    """The resolved training config of ``experiment`` (``conf/experiment/``), as ``rbp-train`` composes it."""
+    from hydra import compose, initialize_config_dir
+
+    from rbplatform.train.app import CONF_DIR
+    from rbplatform.train.config import resolve
+
+    with initialize_config_dir(CONF_DIR, version_base=None):
+        cfg = compose("config", overrides=[f"experiment={experiment}", "logger.tracking_uri=sqlite://"])
+    return resolve(cfg)
+
+
+def bench_policy(rounds: int, batches: int) -> dict:
+    """Collection with the training policy (the ``babyai`` agent plugin, sampling as PPO does).
+
+    Four setups, each with its own policy built by the training code for that env's specs:
+    ``env``: the env writing the fluents of the ``open_box`` experiment's bolt; ``env + BoltTransform``:
+    that env in ``TransformedEnv(env, BoltTransform(bolt))``; ``training env, no bolt`` and ``training env
+    + bolt``: ``rbplatform.train.setup.build_setup`` for the ``vanilla`` and ``open_box`` experiments (no
+    fluents at all; fluents + object presence + ``Compose(SplitPresence, BoltTransform)``).
+    """
+    from torchrl.collectors import Collector
+    from torchrl.envs import TransformedEnv
+    from torchrl.envs.utils import ExplorationType
+
+    from rbplatform import plugins
+    from rbplatform.bolts import MultiBolt
+    from rbplatform.train.setup import build_agent, build_setup
+    from rbplatform.transform import BoltTransform
+
+    vanilla, open_box = training_config("vanilla"), training_config("open_box")
+    for cfg in (vanilla, open_box):
+        cfg["env"]["num_envs"] = NUM_ENVS
+    bolted_setup = build_setup(open_box)
+    multibolt = MultiBolt([b.bolt for b in bolted_setup.bolts])
+    make = plugins.load("envs", open_box["env"]["plugin"])
+
+    def base():
+        return make(open_box["env"]["id"], num_envs=NUM_ENVS, seed=0, fluents=multibolt.fluent_factory())
+
+    clock = {"s": 0.0}
+    transform = BoltTransform(multibolt)
+    _timed(transform, clock)
+    train_bolted = bolted_setup.make_env(seed=0)
+    for t in train_bolted.transform.transforms:
+        if isinstance(t, BoltTransform):
+            _timed(t, clock)
+    envs = {
+        "env": base(),
+        "env + BoltTransform": TransformedEnv(base(), transform),
+        "training env, no bolt": build_setup(vanilla).make_env(seed=0),
+        "training env + bolt": train_bolted,
+    }
+    frames = NUM_ENVS * STEPS_PER_BATCH
+    iterators = {}
+    for label, env in envs.items():
+        agent = build_agent(vanilla if label == "training env, no bolt" else open_box, env)
+        collector = Collector(
+            env,
+            agent.policy,
+            frames_per_batch=frames,
+            total_frames=-1,
+            exploration_type=ExplorationType.RANDOM,
+            auto_register_policy_transforms=False,
+        )
+        iterators[label] = iter(collector)
+    bolted = ("env + BoltTransform", "training env + bolt")
+    cpu, wall, shares = collect_rounds(iterators, rounds, batches, clock, bolted)
+    inside = {label: statistics.median(v) for label, v in shares.items()}
+    med = {k: statistics.median(v) for k, v in cpu.items()}
+    med_wall = {k: statistics.median(v) for k, v in wall.items()}
+    steps = batches * STEPS_PER_BATCH
+    pairs = {
+        "bolt vs env": ("env + BoltTransform", "env"),
+        "training bolt vs no bolt": ("training env + bolt", "training env, no bolt"),
+    }
+    return {
+        "bolt": "; ".join(b.formula for b in bolted_setup.bolts),
+        "agent": open_box["agent"],
+        "cpu_seconds": cpu,
+        "wall_seconds": wall,
+        "median_s": med,
+        "median_wall_s": med_wall,
+        "frames_per_round": steps * NUM_ENVS,
+        "ratios": {
+            name: {
+                "cpu": med[a] / med[b] - 1,
+                "cpu_paired": paired(cpu[a], cpu[b]),
+                "wall": med_wall[a] / med_wall[b] - 1,
+                "wall_paired": paired(wall[a], wall[b]),
+            }
+            for name, (a, b) in pairs.items()
+        },
+        "share_inside_transform": inside,
+        "batch_step_us": med["env"] / steps * 1e6,
+    }
+
+
+def policy_table(r: dict) -> str:
+    m, w = r["median_s"], r["median_wall_s"]
+    lines = ["| setup | CPU s (median) | wall s (median) |", "|---|---|---|"]
+    lines += [f"| {label} | {m[label]:.3f} | {w[label]:.3f} |" for label in m]
+    lines += ["", "| comparison | CPU (paired) | wall (paired) |", "|---|---|---|"]
+    for name, x in r["ratios"].items():
+        lines.append(
+            f"| {name} | {x['cpu'] * 100:+.1f}% ({x['cpu_paired'] * 100:+.1f}%) | "
+            f"{x['wall'] * 100:+.1f}% ({x['wall_paired'] * 100:+.1f}%) |"
+        )
+    return "\n".join(lines)
 
 
 def machine() -> dict:
@@ -217,8 +356,8 @@ def machine() -> dict:
 def table(rows: list[dict]) -> str:
     lines = [
         "| bolt | env | + no-op transform | + 5 constant keys | + BoltTransform | BoltTransform vs env "
-        "(paired) | vs 5 constant keys | time inside BoltTransform |",
-        "|---|---|---|---|---|---|---|---|",
+        "(paired) | wall time: vs env (paired) | vs 5 constant keys | time inside BoltTransform |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         m = r["median_s"]
@@ -227,10 +366,69 @@ def table(rows: list[dict]) -> str:
             f"({r['wrapper_overhead'] * 100:+.1f}%) | {m['env + 5 constant keys']:.3f} s "
             f"({r['keys_overhead'] * 100:+.1f}%) | {m['env + BoltTransform']:.3f} s | "
             f"{r['overhead'] * 100:+.1f}% ({r['paired_overhead'] * 100:+.1f}%) | "
+            f"{r['wall_overhead'] * 100:+.1f}% ({r['paired_wall_overhead'] * 100:+.1f}%) | "
             f"{r['over_constant_keys'] * 100:+.1f}% | {r['share_inside_transform'] * 100:.1f}% "
             f"({r['transform_us_per_batch_step']:.0f} of {r['batch_step_us']:.0f} µs a batch step) |"
         )
     return "\n".join(lines)
+
+
+BEFORE_AFTER = (
+    "What the transform itself costs. Inside a real collection each numpy/torch call of a step costs 2–5 µs "
+    "(caches are cold after 16 minigrid steps and the policy), 3× its cost in a tight loop, so the work is "
+    "counted in calls. Since the first version of this section the CPU step looks the bolts up jointly (one "
+    "table over (joint bolt state, valuation of all atoms, end) holds every output, so any number of bolts "
+    "is one index and one gather per output, instead of per-bolt gathers, an onehot sum and the re-lookup "
+    "for terminations), skips the termination work when no bolt can stop an episode, and writes the outputs "
+    "straight into the tensordict's key table (what `_set_str(validated=True)` does) with one dict update. "
+    "Medians of `BoltTransform._step` timed inside a random-policy collection, old vs new code, two "
+    "alternating runs each on this machine: 1 bolt 75–81 → 70–72 µs, 3 bolts 118–124 → 85–96 µs; "
+    "`_reset` 34–41 → 35–37 µs (tight loop: 1 bolt 45 → 23 µs, 3 bolts 83 → 33 µs, reset 20 → 10 µs). "
+    "Most of what remains is one `from_numpy` per output and the index arithmetic (4 `.numpy()`, "
+    "2 matmuls, 3 adds); the same run's tables above show that at this size the bolt's own work is "
+    "smaller than torchrl's cost of the wrapper and the keys. The whole benchmark run on the old code "
+    "(commit 1a3546c, 9 minutes earlier on the same machine, load average 7.3 at its start; "
+    "`benchmarks/results/bench_transform_before.json`), against the bare env, CPU (paired): random policy, "
+    "1 bolt +19.7% (+21.1%), +5.9% over the constant keys, 83 µs a batch step inside the transform; "
+    "3 bolts +27.8% (+28.5%), +14.2%, 127 µs; training policy, BoltTransform vs env +8.2% (+6.5%), wall "
+    "+8.8% (+8.9%), 3.2% of the time inside the transform; training with vs without the bolt +19.2% "
+    "(+19.9%). Different runs under different load: compare the in-run ratios, not the seconds."
+)
+
+
+def policy_text(r: dict) -> str:
+    x, t = r["ratios"]["bolt vs env"], r["ratios"]["training bolt vs no bolt"]
+    inside = r["share_inside_transform"]
+    return "\n".join(
+        [
+            "Collection with the policy training uses: the `babyai` agent plugin (FiLM actor-critic, "
+            "options from `conf/agent/babyai.yaml`), built by `rbplatform.train.setup.build_agent` for "
+            "each env's specs and sampling (`ExplorationType.RANDOM`) as PPO's collector does; same "
+            "frames per batch, rounds and alternation. The bolt is the `open_box` experiment's "
+            f"({r['bolt']}). "
+            "`env`: the env writing that bolt's fluents; `env + BoltTransform`: it in "
+            "`TransformedEnv(env, BoltTransform(bolt))`; `training env, no bolt` / `+ bolt`: "
+            "`rbplatform.train.setup.build_setup` for the `vanilla` and `open_box` experiments. Note that "
+            "without a bolt training does *not* wrap the env in a `TransformedEnv` (it is the bare env, "
+            "with no fluent extraction), so the training comparison contains the whole price of a bolt: "
+            "fluent extraction, object presence (`count_possible`), `SplitPresence`, the wrapper, the keys, "
+            "the transform and the agent's automaton input.",
+            "",
+            policy_table(r),
+            "",
+            f"With the training policy the BoltTransform adds {x['cpu'] * 100:+.1f}% CPU time "
+            f"({x['cpu_paired'] * 100:+.1f}% paired) and {x['wall'] * 100:+.1f}% wall time "
+            f"({x['wall_paired'] * 100:+.1f}% paired) to collection at batch {NUM_ENVS} "
+            f"({'met' if x['cpu_paired'] <= 0.03 else 'not met'} on CPU time, paired), of which "
+            f"{inside['env + BoltTransform'] * 100:.1f}% of the collection's CPU time is spent inside "
+            "`BoltTransform._step`/`_reset` (the rest is torchrl's wrapper and keys, as above, and the agent "
+            "reading the automaton one-hot). Wall time on this loaded machine (other engineers' jobs on "
+            "two cores) is noisier than CPU time; read the paired ratios. A bolt as training runs it costs "
+            f"{t['cpu'] * 100:+.1f}% CPU ({t['cpu_paired'] * 100:+.1f}% paired), "
+            f"{t['wall'] * 100:+.1f}% wall ({t['wall_paired'] * 100:+.1f}% paired) over training without "
+            f"one; the transform's own share there is {inside['training env + bolt'] * 100:.1f}%.",
+        ]
+    )
 
 
 def write_docs(results: dict, markdown: str, command: str) -> None:
@@ -260,28 +458,33 @@ def write_docs(results: dict, markdown: str, command: str) -> None:
             f"{results['batches']} batches ({rows[0]['frames_per_round']} frames) with each setup in turn; "
             f"{results['rounds']} rounds; times are CPU seconds of this single-threaded process "
             "(`time.process_time`), which keeps other processes' load out of the numbers better than wall "
-            'time, and are medians over the rounds ("paired": the median of per-round ratios). The last '
-            "column is the share of collection time spent inside `BoltTransform._step`/`_reset` themselves. "
+            'time (`time.perf_counter`, also given), and are medians over the rounds ("paired": the '
+            "median of per-round ratios). The last column is the share of collection CPU time spent inside "
+            "`BoltTransform._step`/`_reset` themselves. "
             "Fluent extraction costs the same in every setup and is not counted. Other developers' processes "
             "share the two cores, so the run-to-run spread of the ratios is several points; read the ratios "
             "from the same run. Raw numbers: `benchmarks/results/bench_transform.json`.",
             "",
+            "### Random policy",
+            "",
             markdown,
             "",
-            f"Target (the transform adds at most 3% at batch 16): {target} measured against the bare env, "
-            "the target is not met on this machine. The difference splits into torchrl's part — its "
-            "`TransformedEnv` wrapper and carrying five more keys ("
+            f"Against the bare env (the issue's target, at most 3% at batch {NUM_ENVS}): {target} torchrl's "
+            "part — its `TransformedEnv` wrapper and carrying five more keys — is "
             + ", ".join(f"{r['keys_overhead'] * 100:+.1f}%" for r in rows)
-            + ") — and the bolt's own work ("
+            + "; the bolt's own work adds "
             + ", ".join(f"{r['over_constant_keys'] * 100:+.1f}%" for r in rows)
-            + " over the constant keys; "
+            + " over the constant keys ("
             + ", ".join(f"{r['transform_us_per_batch_step']:.0f} µs" for r in rows)
-            + " a batch step inside the transform). That work is one gather per output on tabulated bolt "
-            "steps plus reading and writing the keys; inside a collection each of its ~35 numpy/torch/"
-            "tensordict calls costs a few µs (cold caches after 16 minigrid steps, collector-wide garbage "
-            "collection), several times its cost in a tight loop. In training the env is a "
-            "`TransformedEnv` anyway (`rbplatform/train/setup.py`), so the wrapper is paid there with or "
-            "without a bolt.",
+            + " a batch step inside the transform, resets included). A random policy costs nothing, so this "
+            "is the transform's cost against the env alone.",
+            "",
+            "### Training policy",
+            "",
+            policy_text(results["policy"]),
+            "",
+            BEFORE_AFTER,
+            "",
             "",
         ]
     )
@@ -300,12 +503,16 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=20)
     parser.add_argument("--batches", type=int, default=2, help="batches per round and setup")
     parser.add_argument("--docs", action="store_true", help="update docs/benchmarks.md")
+    parser.add_argument("--policy-only", action="store_true", help="only the training-policy setups")
     args = parser.parse_args()
     torch.set_num_threads(1)
     results = {"machine": machine(), "rounds": args.rounds, "batches": args.batches, "rows": []}
-    for name, specs in BOLTS.items():
-        results["rows"].append(bench(name, specs, args.rounds, args.batches))
-        print(table(results["rows"][-1:]), flush=True)
+    if not args.policy_only:
+        for name, specs in BOLTS.items():
+            results["rows"].append(bench(name, specs, args.rounds, args.batches))
+            print(table(results["rows"][-1:]), flush=True)
+    results["policy"] = bench_policy(args.rounds, args.batches)
+    print(policy_table(results["policy"]), flush=True)
     markdown = table(results["rows"])
     print(markdown)
     RESULTS.parent.mkdir(parents=True, exist_ok=True)

@@ -15,7 +15,10 @@ penalty, termination — was folded into the rows when the tables were built.
 On CPU the same arrays are stepped through numpy; on other devices through the torch buffers. When the
 bolts are small enough (:data:`PRODUCT_MAX_ROWS`), CPU steps take a shorter road still: every bolt's whole
 step — next product state, reward, flags — is tabulated over (bolt state, valuation of its atoms, end) by
-running the rule tables above on all combinations at once, so that a step is one gather per output.
+running the rule tables above on all combinations at once, so that a step is one gather per output. When
+the bolts' joint state space is small too (:data:`JOINT_MAX_BYTES`), the bolts are tabulated jointly over
+(joint state, valuation of all atoms, end): a step of every bolt is then one index and one gather per output,
+however many bolts there are.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ ENDS = 3  # running, truncated, terminated
 NUMPY_FLOATS = {torch.float16: np.float16, torch.float32: np.float32, torch.float64: np.float64}
 EYE_MAX = 512  # up to this many states a one-hot is a row lookup
 PRODUCT_MAX_ROWS = 1 << 20  # tabulate whole bolt steps when all bolts need at most this many rows
+JOINT_MAX_BYTES = 1 << 25  # tabulate the bolts jointly when that table takes at most this much memory
 
 
 def rule_rows(auto: RuleAutomaton, bolt: Bolt, reward: float, stride: int) -> np.ndarray:
@@ -169,6 +173,46 @@ class BoltTables(torch.nn.Module):
         self._product = (
             self._tabulate_bolt_steps(atom_index) if product and rows <= PRODUCT_MAX_ROWS else None
         )
+        self._joint = self._tabulate_joint_steps() if product else None
+        self._no_stop: dict[tuple[int, ...], torch.Tensor] = {}
+
+    def _tabulate_joint_steps(self) -> dict[str, np.ndarray] | None:
+        """Every output of a step at every (joint state, valuation, end), or None when too large.
+
+        Row ``Σ_b state_b * radix_b + Σ_j fluent_j * 3 * 2**j + end`` (``radix`` folds in the valuation
+        width) holds what the tabulated bolt steps (or the rule tables) give for that input.
+        """
+        bolts = self.multibolt.bolts
+        n, k = self.n_bolts, len(self.multibolt.atoms)
+        sizes = [b.num_states for b in bolts]
+        joint, width = int(np.prod(sizes)), 2**k * ENDS
+        row_bytes = 8 * n + 4 * self.onehot_size + 12 * n + 12 + 2 * n + 1
+        if joint * width * row_bytes > JOINT_MAX_BYTES:
+            return None
+        strides = np.concatenate([[1], np.cumprod(sizes)[:-1]]).astype(np.int64)
+        rows = np.arange(joint * width, dtype=np.int64)
+        q, v, e = rows // width, rows % width // ENDS, rows % ENDS
+        state = torch.from_numpy((q[:, None] // strides) % np.array(sizes))
+        fluents = torch.from_numpy((v[:, None] >> np.arange(k)) & 1 == 1)
+        done, terminated = torch.from_numpy(e[:, None] >= 1), torch.from_numpy(e[:, None] == 2)
+        run = self._step_product if self._product is not None else self._step_numpy
+        out = {
+            dtype: run(state, fluents, done, terminated, dtype) for dtype in (torch.float32, torch.float64)
+        }
+        f32, f64 = out[torch.float32], out[torch.float64]
+        return {
+            "radix": strides * width,
+            "pack": (ENDS << np.arange(k)).astype(np.int64),
+            "state": f64.state.numpy(),
+            "onehot": f64.onehot.numpy(),
+            "reward32": f32.reward.numpy(),
+            "total32": f32.total.numpy(),
+            "reward": f64.reward.numpy(),
+            "total": f64.total.numpy(),
+            "satisfied": f64.satisfied.numpy(),
+            "violated": f64.violated.numpy(),
+            "stop": f64.stop.numpy(),
+        }
 
     def _tabulate_bolt_steps(self, atom_index: dict[str, int]) -> dict[str, np.ndarray]:
         """Each bolt's step at every (state, valuation, end), computed by its own rule tables."""
@@ -227,9 +271,38 @@ class BoltTables(torch.nn.Module):
             terminated = done
         if state.device.type != "cpu":
             return self._step_torch(state, fluents, done, terminated, dtype)
+        if self._joint is not None:
+            return self._step_joint(state, fluents, done, terminated, dtype)
         if self._product is not None:
             return self._step_product(state, fluents, done, terminated, dtype)
         return self._step_numpy(state, fluents, done, terminated, dtype)
+
+    def _step_joint(self, state, fluents, done, terminated, dtype) -> BoltStep:
+        j = self._joint
+        index = state.numpy() @ j["radix"] + fluents.numpy() @ j["pack"]
+        index += done.numpy()[..., 0]
+        index += terminated.numpy()[..., 0]
+        f32 = dtype == torch.float32
+        reward = torch.from_numpy((j["reward32"] if f32 else j["reward"])[index])
+        total = torch.from_numpy((j["total32"] if f32 else j["total"])[index]) if self.n_bolts > 1 else reward
+        if reward.dtype != dtype:
+            reward, total = reward.to(dtype), total.to(dtype)
+        if self.can_stop:
+            stop = torch.from_numpy(j["stop"][index])
+        else:
+            lead = index.shape
+            stop = self._no_stop.get(lead)
+            if stop is None:
+                stop = self._no_stop[lead] = torch.zeros((*lead, 1), dtype=torch.bool)
+        return BoltStep(
+            state=torch.from_numpy(j["state"][index]),
+            onehot=torch.from_numpy(j["onehot"][index]),
+            reward=reward,
+            total=total,
+            satisfied=torch.from_numpy(j["satisfied"][index]),
+            violated=torch.from_numpy(j["violated"][index]),
+            stop=stop,
+        )
 
     def _step_product(self, state, fluents, done, terminated, dtype) -> BoltStep:
         p = self._product

@@ -39,15 +39,16 @@ VIOLATED_KEY = "bolt_violated"
 OUT_KEYS = (STATE_KEY, ONEHOT_KEY, REWARD_KEY, SATISFIED_KEY, VIOLATED_KEY)
 
 
-def _writer(td: TensorDictBase, device: torch.device):
-    """``td.set`` without re-validating values whose batch shape and device we built to match.
+def _entries(td: TensorDictBase, device: torch.device) -> dict | None:
+    """The key -> value dict of a plain, unlocked TensorDict on ``device`` (or none), else None.
 
-    torchrl writes its own step outputs the same way (``_set_str(..., validated=True)``); the per-key
+    Writing there is what ``td._set_str(key, value, inplace=False, validated=True)`` does (torchrl writes
+    its own step outputs that way) for values whose batch shape and device we built to match; the per-key
     validation of ``set`` would otherwise cost as much as stepping the automata.
     """
-    if type(td) is TensorDict and (td.device is None or td.device == device):
-        return lambda key, value: td._set_str(key, value, inplace=False, validated=True)
-    return td.set
+    if type(td) is TensorDict and not td.is_locked and (td.device is None or td.device == device):
+        return td._tensordict
+    return None
 
 
 class BoltTransform(Transform):
@@ -100,18 +101,47 @@ class BoltTransform(Transform):
     # -- running ---------------------------------------------------------------------------------------------
 
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        tables = self._tables
+        entries = _entries(next_tensordict, tables.initial.device)
+        if entries is None:
+            return self._step_generic(tensordict, next_tensordict)
+        key = self.fluents_key
+        fluents = entries.get(key) if self.keep_fluents else entries.pop(key, None)
+        if fluents is None:
+            self._no_fluents()
+        state = tensordict.get(STATE_KEY, None)
+        if state is None:  # a step from a tensordict that never saw reset: the automata are at q0
+            state = tables.initial.expand(*fluents.shape[:-1], tables.n_bolts)
+        done = entries["done"]
+        terminated = entries.get("terminated", done)
+        reward = entries["reward"]
+        out = tables.step(state, fluents, done, terminated, reward.dtype)
+        if tables.can_stop:
+            entries["done"] = done | out.stop
+            entries["terminated"] = terminated | out.stop
+        entries.update(
+            {
+                "reward": reward + out.total,
+                STATE_KEY: out.state,
+                ONEHOT_KEY: out.onehot,
+                REWARD_KEY: out.reward,
+                SATISFIED_KEY: out.satisfied,
+                VIOLATED_KEY: out.violated,
+            }
+        )
+        return next_tensordict
+
+    def _step_generic(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        """:meth:`_step` through the TensorDictBase API (lazy stacks, other devices, locked tensordicts)."""
         if self.keep_fluents:
             fluents = next_tensordict.get(self.fluents_key, None)
         else:
             fluents = next_tensordict.pop(self.fluents_key, None)
         if fluents is None:
-            raise BoltError(
-                f"BoltTransform: the environment wrote no {self.fluents_key!r}; build it with "
-                "fluents=bolt.fluent_factory() (or use rbplatform.transform.make_env)"
-            )
+            self._no_fluents()
         tables = self._tables
         state = tensordict.get(STATE_KEY, None)
-        if state is None:  # a step from a tensordict that never saw reset: the automata are at q0
+        if state is None:
             state = tables.initial.expand(*fluents.shape[:-1], tables.n_bolts)
         done = next_tensordict.get("done")
         terminated = next_tensordict.get("terminated", done)
@@ -120,24 +150,34 @@ class BoltTransform(Transform):
         if tables.can_stop:
             next_tensordict.set("done", done | out.stop)
             next_tensordict.set("terminated", terminated | out.stop)
-        put = _writer(next_tensordict, reward.device)
-        put("reward", reward + out.total)
-        put(STATE_KEY, out.state)
-        put(ONEHOT_KEY, out.onehot)
-        put(REWARD_KEY, out.reward)
-        put(SATISFIED_KEY, out.satisfied)
-        put(VIOLATED_KEY, out.violated)
+        next_tensordict.set("reward", reward + out.total)
+        next_tensordict.set(STATE_KEY, out.state)
+        next_tensordict.set(ONEHOT_KEY, out.onehot)
+        next_tensordict.set(REWARD_KEY, out.reward)
+        next_tensordict.set(SATISFIED_KEY, out.satisfied)
+        next_tensordict.set(VIOLATED_KEY, out.violated)
         return next_tensordict
+
+    def _no_fluents(self):
+        raise BoltError(
+            f"BoltTransform: the environment wrote no {self.fluents_key!r}; build it with "
+            "fluents=bolt.fluent_factory() (or use rbplatform.transform.make_env)"
+        )
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
         # The automata start in q0, the state of the empty trace, whatever holds at reset; rows that are
         # not being reset keep their values (torchrl merges reset output under the `_reset` mask).
-        if not self.keep_fluents:
-            tensordict_reset.pop(self.fluents_key, None)
         template = self._reset_values(tensordict_reset.batch_size)
-        put = _writer(tensordict_reset, template[STATE_KEY].device)
-        for key, value in template.items():
-            put(key, value.clone())
+        entries = _entries(tensordict_reset, self._tables.initial.device)
+        if entries is None:
+            if not self.keep_fluents:
+                tensordict_reset.pop(self.fluents_key, None)
+            for key, value in template.items():
+                tensordict_reset.set(key, value.clone())
+            return tensordict_reset
+        if not self.keep_fluents:
+            entries.pop(self.fluents_key, None)
+        entries.update({key: value.clone() for key, value in template.items()})
         return tensordict_reset
 
     def _reset_values(self, batch_size: torch.Size) -> dict[str, torch.Tensor]:
