@@ -220,6 +220,7 @@ def median(runs: list[float]) -> float | None:
 
 
 def run(args) -> dict:
+    load_at_start = os.getloadavg()
     cells = cells_to_run(args.quick)
     jobs = [{"family": c["family"], "texts": [gen.to_ours(t) for t in c["trees"]]} for c in cells]
     ours = time_ours(jobs, args.repeats + EXTRA_OURS, args.timeout)  # ours is cheap: more repeats
@@ -243,7 +244,7 @@ def run(args) -> dict:
     for cell in cells:
         cell["formula"] = gen.to_ours(cell["trees"][0]) if cell["formulas"] == 1 else None
         del cell["trees"]
-    facts = machine_facts() | {"load_average_at_end": os.getloadavg()}
+    facts = machine_facts() | {"load_average_at_start": load_at_start, "load_average_at_end": os.getloadavg()}
     return {"machine": facts, "repeats": args.repeats, "timeout_s": args.timeout, "cells": cells}
 
 
@@ -264,7 +265,6 @@ def machine_facts() -> dict:
     return {
         "cpu": cpu,
         "cores": os.cpu_count(),
-        "load_average_at_start": os.getloadavg(),
         "python": platform.python_version(),
         "platform": platform.platform(),
         "mona": mona_version[0] if mona_version else "?",
