@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-import subprocess
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
@@ -11,68 +9,13 @@ from typing import Any
 
 import yaml
 
+from rbplatform.logic.render import RenderError, render_graphviz, to_dot
 from rbplatform.train.bolt_setup import BoltSpec
 from rbplatform.train.tracking import Tracker
 
 
 def log_config(tracker: Tracker, data: dict[str, Any]) -> None:
     tracker.log_text(yaml.safe_dump(data, sort_keys=False), "config.yaml")
-
-
-def _cube_label(atoms: Sequence[str], valuations: set[int]) -> str:
-    """A short boolean label for a set of valuations: merge minterms into cubes (``a & !b``, ``true``)."""
-    k = len(atoms)
-    cubes = {(v, 0) for v in valuations}  # (value bits, don't-care mask)
-    merged = True
-    while merged:
-        merged, out, used = False, set(), set()
-        items = sorted(cubes)
-        for i, (v1, m1) in enumerate(items):
-            for v2, m2 in items[i + 1 :]:
-                diff = v1 ^ v2
-                if m1 == m2 and diff and not diff & (diff - 1) and not diff & m1:
-                    out.add((v1 & ~diff, m1 | diff))
-                    used |= {(v1, m1), (v2, m2)}
-                    merged = True
-        cubes = out | (cubes - used)
-    terms = []
-    for value, mask in sorted(cubes):
-        lits = [("" if value >> i & 1 else "!") + atoms[i] for i in range(k) if not mask >> i & 1]
-        terms.append(" & ".join(lits) if lits else "true")
-    return " | ".join(terms)
-
-
-def dfa_dot(dfa: Any, title: str = "") -> str:
-    """Graphviz DOT of a DFA: double circles accept, the dead state is grey, edges carry boolean labels."""
-    atoms = list(dfa.atoms)
-    lines = ["digraph dfa {", "  rankdir=LR;", '  node [shape=circle, fontname="Helvetica"];']
-    if title:
-        lines.append(f'  label="{json.dumps(title)[1:-1]}"; labelloc=t;')
-    lines.append('  init [shape=point, label=""];')
-    accepting, dead = set(dfa.accepting), set(getattr(dfa, "dead", ()) or ())
-    for q in range(dfa.num_states):
-        style = "doublecircle" if q in accepting else "circle"
-        extra = ', style=filled, fillcolor="#dddddd"' if q in dead else ""
-        lines.append(f'  q{q} [shape={style}, label="{q}"{extra}];')
-    lines.append(f"  init -> q{dfa.initial};")
-    for q in range(dfa.num_states):
-        targets: dict[int, set[int]] = {}
-        for valuation, target in enumerate(dfa.transitions[q]):
-            targets.setdefault(int(target), set()).add(valuation)
-        for target, vals in sorted(targets.items()):
-            label = _cube_label(atoms, vals)
-            lines.append(f'  q{q} -> q{target} [label="{label}"];')
-    lines.append("}")
-    return "\n".join(lines)
-
-
-def render_svg(dot: str) -> str | None:
-    """SVG through Graphviz's ``dot``; None where Graphviz is not installed."""
-    try:
-        out = subprocess.run(["dot", "-Tsvg"], input=dot, capture_output=True, text=True, timeout=30)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return out.stdout if out.returncode == 0 else None
 
 
 def log_bolts(tracker: Tracker, bolts: Sequence[BoltSpec]) -> None:
@@ -95,11 +38,12 @@ def log_bolts(tracker: Tracker, bolts: Sequence[BoltSpec]) -> None:
                 entry["derivation"] = list(translation.readings[b.readings[i]].derivation)
             record["rules"].append(entry)
             title = f"{b.sentences[i]}  ⟶  {rule.formula}" if i < len(b.sentences) else rule.formula
-            dot = dfa_dot(rule.dfa, title)
+            dot = to_dot(rule.dfa, title)
             tracker.log_text(dot, f"bolts/{b.name}/rule{i}_dfa.dot")
-            svg = render_svg(dot)
-            if svg:
-                tracker.log_text(svg, f"bolts/{b.name}/rule{i}_dfa.svg")
+            try:
+                tracker.log_text(render_graphviz(dot).decode(), f"bolts/{b.name}/rule{i}_dfa.svg")
+            except RenderError as exc:  # no graphviz: the DOT file is still there
+                print(f"rbp-train: {exc}; skipping the DFA's SVG")
         tracker.log_dict(record, f"bolts/{b.name}/translation.json")
 
 

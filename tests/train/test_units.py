@@ -9,7 +9,6 @@ import torch
 from tensordict import TensorDict
 
 from rbplatform.agents.base import SharedForward
-from rbplatform.train.artifacts import _cube_label
 from rbplatform.train.config import flatten
 from rbplatform.train.stats import EpisodeStats, wilson_interval
 
@@ -69,14 +68,6 @@ def test_wilson_interval():
 def test_flatten_config():
     data = {"a": {"b": 1, "c": []}, "specs": [{"name": "x"}, 3], "e": {}}
     assert dict(flatten(data)) == {"a.b": 1, "a.c": "[]", "specs.0.name": "x", "specs.1": 3, "e": "{}"}
-
-
-def test_cube_labels_merge_valuations():
-    atoms = ["a", "b"]
-    assert _cube_label(atoms, {0, 1, 2, 3}) == "true"
-    assert _cube_label(atoms, {1, 3}) == "a"
-    assert _cube_label(atoms, {0}) == "!a & !b"
-    assert _cube_label(atoms, {0, 3}) == "!a & !b | a & b"
 
 
 def test_shared_forward_reuses_only_an_identical_pass():
