@@ -61,6 +61,7 @@ from .terms import (
     UNTIL,
     WNEXT,
     State,
+    StateLabels,
     Term,
     Terms,
 )
@@ -374,19 +375,27 @@ def compile_dfa(
     :class:`TooManyStatesError` when more than ``max_states`` states are explored.
     """
     start = time.perf_counter()
+    f = parse(formula) if isinstance(formula, str) else formula
     with no_gc():
-        f = parse(formula) if isinstance(formula, str) else formula
-        order = _resolve_atoms(f, atoms)
-        terms = Terms(order)
-        derivs = _Derivatives(terms)
-        initial = terms.state_of(terms.from_formula(s.nnf(f)))
-        states, roots = _explore(derivs, initial, max_states, f)
-        if len(order) <= DENSE_MAX_ATOMS and len(states) << len(order) <= DENSE_MAX_ENTRIES:
-            dfa = _minimize_dense(derivs.bdd, states, roots, order, terms)
-        else:
-            dfa = _minimize(derivs.bdd, states, roots, order, terms)
+        # the construction's tables die (by reference counting) when _compile returns, before the
+        # collector is back on: otherwise its first young collection would walk all of them
+        dfa = _compile(f, atoms, max_states)
     dfa.formula = f
     dfa.compile_seconds = time.perf_counter() - start
+    return dfa
+
+
+def _compile(f: s.Formula, atoms: Sequence[str] | None, max_states: int) -> DFA:
+    order = _resolve_atoms(f, atoms)
+    terms = Terms(order)
+    derivs = _Derivatives(terms)
+    initial = terms.state_of(terms.from_formula(s.nnf(f)))
+    states, roots = _explore(derivs, initial, max_states, f)
+    if len(order) <= DENSE_MAX_ATOMS and len(states) << len(order) <= DENSE_MAX_ENTRIES:
+        dfa = _minimize_dense(derivs.bdd, states, roots, order, terms)
+    else:
+        dfa = _minimize(derivs.bdd, states, roots, order, terms)
+    terms.release()
     return dfa
 
 
@@ -590,7 +599,7 @@ def _quotient(states, roots, block, sig, entries, atoms, terms: Terms) -> DFA:
     accepting = [i for i, b in enumerate(order) if states[rep[b]].end]
     labels = None
     if len(order) <= MAX_LABELLED_STATES:
-        labels = [terms.show_state(states[rep[b]]) for b in order]
+        labels = StateLabels(terms.atoms, [states[rep[b]] for b in order])
     dfa = DFA(atoms, node_var, node_lo, node_hi, out_roots, accepting, initial=0, labels=labels)
     # minimal: the states that cannot accept are one rejecting state whose every letter loops
     acc = set(accepting)
@@ -650,7 +659,9 @@ def _minimize_dense(bdd: MTBDD, states: list[State], roots: list[int], atoms, te
     dense = renumber[quotient[order]]
     reps = [int(rep[b]) for b in order]
     accepting = [j for j, s_ in enumerate(reps) if states[s_].end]
-    labels = [terms.show_state(states[s_]) for s_ in reps] if len(order) <= MAX_LABELLED_STATES else None
+    labels = None
+    if len(order) <= MAX_LABELLED_STATES:
+        labels = StateLabels(terms.atoms, [states[s_] for s_ in reps])
     dfa = DFA._from_dense(atoms, dense, accepting, initial=0, labels=labels)
     # minimal: the states that cannot accept are one rejecting state whose every letter loops
     loops = (dense == np.arange(len(order))[:, None]).all(axis=1)

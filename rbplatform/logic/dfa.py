@@ -80,6 +80,11 @@ class DFA:
         if name in ("node_var", "node_lo", "node_hi", "roots") and "_dense" in self.__dict__:
             self._set_symbolic(*_diagrams_of(self.__dict__["_dense"], len(self.atoms)))
             return self.__dict__[name]
+        if name == "labels" and "_labels_source" in self.__dict__:
+            # the compiler's labels are rendered on first use (they are for people, and cost)
+            labels = self.__dict__.pop("_labels_source")()
+            self.labels = tuple(labels)
+            return self.labels
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     @classmethod
@@ -102,7 +107,10 @@ class DFA:
         if not 0 <= self.initial < self.num_states:
             raise ValueError(f"initial state {initial} out of range for {self.num_states} states")
         self.accepting: tuple[int, ...] = tuple(acc)
-        self.labels: tuple[str, ...] | None = tuple(labels) if labels is not None else None
+        if callable(labels):  # rendered when first read
+            self.__dict__["_labels_source"] = labels
+        else:
+            self.labels: tuple[str, ...] | None = tuple(labels) if labels is not None else None
 
     # ------------------------------------------------------------------------------ construction
     @classmethod

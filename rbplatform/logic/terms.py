@@ -84,6 +84,7 @@ class Terms:
         self._neg: dict[int, Term] = {}
         self._imp: dict[tuple[int, int], bool] = {}
         self._implies: dict[int, bool] = {}
+        self._cube_imp: dict[tuple[frozenset, frozenset], bool] = {}
         self.tt = self._make(TT, None, None)
         self.ff = self._make(FF, None, None)
         self.end = self._make(END, None, None)
@@ -94,6 +95,12 @@ class Terms:
         self._state_or: dict[tuple[int, int], State] = {}
         self.true_state = self._state(frozenset({frozenset()}))
         self.false_state = self._state(frozenset())
+
+    def release(self) -> None:
+        """Break the only reference cycles (term <-> its negation), so that reference counting frees
+        the whole construction without the cyclic collector."""
+        for t in self._table.values():
+            t.ng = None
 
     # ------------------------------------------------------------------------------------- interning
     def _make(self, op: int, a, b) -> Term:
@@ -282,8 +289,20 @@ class Terms:
         if not only_x or not only_y:
             return xs | ys
         implies = self._cube_implies if len(only_x) * len(only_y) <= CUBE_PAIRS else _subset_implies
-        drop_x = {c for c in only_x if any(implies(c, d) for d in ys)}
-        drop_y = {d for d in only_y if any(implies(d, c) for c in xs if c not in drop_x)}
+        drop_x = set()
+        for c in only_x:
+            for d in ys:
+                if implies(c, d):
+                    drop_x.add(c)
+                    break
+        drop_y = set()
+        for d in only_y:
+            for c in xs:
+                if c not in drop_x and implies(d, c):
+                    drop_y.add(d)
+                    break
+        if not drop_x and not drop_y:
+            return xs | ys
         return (xs | ys) - drop_x - drop_y
 
     def state_and(self, x: State, y: State) -> State:
@@ -435,6 +454,13 @@ class Terms:
         """Sound test that cube ``c`` implies cube ``d``: each term of ``d`` is implied by one of ``c``."""
         if d <= c:
             return True
+        key = (c, d)
+        r = self._cube_imp.get(key)
+        if r is None:
+            r = self._cube_imp[key] = self._cube_implies_terms(c, d)
+        return r
+
+    def _cube_implies_terms(self, c: frozenset, d: frozenset) -> bool:
         implies, known = self.implies, self._implies
         only_c = c - d
         for y in d - c:
@@ -452,15 +478,7 @@ class Terms:
         return True
 
     def show_state(self, st: State) -> str:
-        if not st.cubes:
-            return "false"
-        parts = []
-        for cube in sorted(st.cubes, key=lambda c: sorted(t.id for t in c)):
-            atoms = [self.show(t) for t in sorted(cube, key=_by_id)]
-            parts.append(" & ".join(atoms) if atoms else "true")
-        if len(parts) == 1:
-            return parts[0]
-        return " | ".join(f"({p})" if " & " in p else p for p in parts)
+        return _Shower(self.atoms).state(st)
 
     # ---------------------------------------------------------------------------------- implication
     def implies(self, p: Term, q: Term) -> bool:
@@ -590,6 +608,46 @@ class Terms:
     # ------------------------------------------------------------------------------------- display
     def show(self, t: Term) -> str:
         """A readable rendering of a term (``end`` included), for state labels."""
+        return _Shower(self.atoms).term(t)
+
+
+class StateLabels:
+    """The labels of some states, rendered when called (a DFA renders them on first use)."""
+
+    def __init__(self, atoms: Sequence[str], states: Sequence[State]):
+        self.atoms, self.states = tuple(atoms), list(states)
+
+    def __call__(self) -> list[str]:
+        shower = _Shower(self.atoms)
+        return [shower.state(st) for st in self.states]
+
+
+class _Shower:
+    """Renders terms over some atoms, memoized per term (terms are shared DAGs)."""
+
+    def __init__(self, atoms: Sequence[str]):
+        self.atoms = atoms
+        self._memo: dict[Term, str] = {}
+
+    def state(self, st: State) -> str:
+        if not st.cubes:
+            return "false"
+        parts = []
+        for cube in sorted(st.cubes, key=lambda c: sorted(t.id for t in c)):
+            atoms = [self.term(t) for t in sorted(cube, key=_by_id)]
+            parts.append(" & ".join(atoms) if atoms else "true")
+        if len(parts) == 1:
+            return parts[0]
+        return " | ".join(f"({p})" if " & " in p else p for p in parts)
+
+    def term(self, t: Term) -> str:
+        r = self._memo.get(t)
+        if r is None:
+            r = self._memo[t] = self._term(t)
+        return r
+
+    def _term(self, t: Term) -> str:
+        show = self.term
         op = t.op
         if op == TT:
             return "true"
@@ -606,29 +664,29 @@ class Terms:
         if op == NLAST:
             return "!last"
         if op in _NAMES:
-            return f"{_NAMES[op]}({self.show(t.a)})"
+            return f"{_NAMES[op]}({show(t.a)})"
         if op in (UNTIL, RELEASE):
-            return f"({self.show(t.a)} {'U' if op == UNTIL else 'R'} {self.show(t.b)})"
+            return f"({show(t.a)} {'U' if op == UNTIL else 'R'} {show(t.b)})"
         if op in (AND, OR):
             sep = " & " if op == AND else " | "
-            return "(" + sep.join(self.show(c) for c in t.a) + ")"
+            return "(" + sep.join(show(c) for c in t.a) + ")"
         if op in (DIA, BOX):
-            inner = self.show_regex(t.a)
-            return f"<{inner}>{self.show(t.b)}" if op == DIA else f"[{inner}]{self.show(t.b)}"
+            inner = self.regex(t.a)
+            return f"<{inner}>{show(t.b)}" if op == DIA else f"[{inner}]{show(t.b)}"
         if op in (MARKF, MARKT):
-            return self.show(t.a)
+            return show(t.a)
         raise AssertionError(op)
 
-    def show_regex(self, r) -> str:
+    def regex(self, r) -> str:
         op = r.op
         if op == RPROP:
-            return self.show(r.a)
+            return self.term(r.a)
         if op == RTEST:
-            return f"({self.show(r.a)})?"
+            return f"({self.term(r.a)})?"
         if op == RSTAR:
-            return f"({self.show_regex(r.a)})*"
+            return f"({self.regex(r.a)})*"
         sep = " ; " if op == RSEQ else " + "
-        return f"({self.show_regex(r.a)}{sep}{self.show_regex(r.b)})"
+        return f"({self.regex(r.a)}{sep}{self.regex(r.b)})"
 
 
 def _may_imply_table() -> frozenset[tuple[int, int]]:
