@@ -11,8 +11,9 @@ from __future__ import annotations
 import difflib
 import json
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from itertools import permutations
 from pathlib import Path
 
 from rbplatform.errors import RbpError
@@ -73,12 +74,15 @@ class Vocabulary:
     def __contains__(self, atom: object) -> bool:
         return atom in self.propositions
 
+    def suggest(self, atom: str, n: int = 3) -> list[str]:
+        """The domain's propositions nearest to ``atom`` (for "did you mean" messages)."""
+        return difflib.get_close_matches(atom, list(self.propositions), n=n, cutoff=0.5)
+
     def check(self, atoms: Iterable[str]) -> None:
         """Raise :class:`UnknownAtomError` for the first atom not in the domain."""
         for atom in atoms:
             if atom not in self:
-                close = difflib.get_close_matches(atom, list(self.propositions), n=3, cutoff=0.5)
-                raise UnknownAtomError(atom, close, self.name)
+                raise UnknownAtomError(atom, self.suggest(atom), self.name)
 
 
 @dataclass(frozen=True)
@@ -123,15 +127,6 @@ class ObjectVocabulary(Vocabulary):
             ) from None
         return template.format(*(o.token for o in objects))
 
-    def descriptions(self) -> list[ObjectDescription]:
-        """Every object description of the domain (colour and location optional)."""
-        return [
-            ObjectDescription(t, c, loc)
-            for t in self.types
-            for c in (None, *self.colors)
-            for loc in (None, *self.locations)
-        ]
-
     def parse_description(self, token: str) -> ObjectDescription | None:
         """``red_ball_left`` -> ObjectDescription('ball', 'red', 'left'); None if it is not one."""
         parts = token.split("_")
@@ -154,11 +149,27 @@ class ObjectVocabulary(Vocabulary):
                 return True
         return False
 
-    def check(self, atoms: Iterable[str]) -> None:
-        for atom in atoms:
-            if atom not in self:
-                candidates = [
-                    t.format(d.token, d.token) for t in self.templates.values() for d in self.descriptions()
-                ]
-                close = difflib.get_close_matches(atom, candidates, n=3, cutoff=0.6)
-                raise UnknownAtomError(atom, close, self.name)
+    def descriptions_in(self, words: Sequence[str]) -> list[str]:
+        """The object descriptions a run of words (nearly) spells: ``red bal`` -> ``red_ball``."""
+        known = (*self.colors, *self.types, *self.locations)
+        fixed = [
+            w if w in known else next(iter(difflib.get_close_matches(w, known, 1, 0.75)), w) for w in words
+        ]
+        found = []
+        for i, w in enumerate(fixed):
+            if w in self.types:
+                color = fixed[i - 1] if i > 0 and fixed[i - 1] in self.colors else None
+                loc = fixed[i + 1] if i + 1 < len(fixed) and fixed[i + 1] in self.locations else None
+                found.append(ObjectDescription(w, color, loc).token)
+        return found
+
+    def suggest(self, atom: str, n: int = 3) -> list[str]:
+        """The valid atoms nearest to ``atom``: the templates filled with the descriptions it mentions."""
+        descs = self.descriptions_in(atom.split("_")) or list(self.types)
+        candidates = set(self.propositions)
+        for template in self.templates.values():
+            if "{1}" in template:
+                candidates.update(template.format(a, b) for a, b in permutations(descs, 2))
+            else:
+                candidates.update(template.format(d) for d in descs)
+        return difflib.get_close_matches(atom, sorted(candidates), n, cutoff=0.0)

@@ -6,11 +6,9 @@ An atom is a predicate applied to one or two object descriptions ``[<color>_]<ty
 
 from __future__ import annotations
 
-import difflib
 import re
 from dataclasses import dataclass
 from functools import cache
-from itertools import permutations
 
 from rbplatform.vocabulary import ObjectDescription, ObjectVocabulary, UnknownAtomError
 
@@ -97,29 +95,9 @@ def parse_atom(atom: str) -> Atom:
     return readings[0]
 
 
-def _descriptions_in(words: list[str]) -> list[str]:
-    """The object descriptions spelled (or nearly spelled) by a run of words: ``red bal`` -> ``red_ball``."""
-    known = (*COLORS, *TYPES, *LOCATIONS)
-    fixed = [w if w in known else next(iter(difflib.get_close_matches(w, known, 1, 0.75)), w) for w in words]
-    found = []
-    for i, w in enumerate(fixed):
-        if w in TYPES:
-            color = fixed[i - 1] if i > 0 and fixed[i - 1] in COLORS else None
-            loc = fixed[i + 1] if i + 1 < len(fixed) and fixed[i + 1] in LOCATIONS else None
-            found.append(ObjectDescription(w, color, loc).token)
-    return found
-
-
 def suggestions(atom: str, n: int = 3) -> list[str]:
-    """The valid atoms nearest to ``atom``: templates filled with the descriptions it mentions."""
-    descs = _descriptions_in(atom.split("_")) or [t for t in TYPES]
-    candidates = set()
-    for template in TEMPLATES.values():
-        if "{1}" in template:
-            candidates.update(template.format(a, b) for a, b in permutations(descs, 2))
-        else:
-            candidates.update(template.format(d) for d in descs)
-    return difflib.get_close_matches(atom, sorted(candidates), n, cutoff=0.0)
+    """The valid atoms nearest to ``atom`` (see :meth:`ObjectVocabulary.suggest`)."""
+    return VOCABULARY.suggest(atom, n)
 
 
 def atom_name(predicate: str, *objects: ObjectDescription) -> str:

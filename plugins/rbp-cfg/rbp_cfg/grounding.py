@@ -9,7 +9,6 @@ English name (``picked_up_red_ball`` is named "picked up red ball").
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Sequence
 
 from rbplatform.translate import TranslationError
@@ -37,12 +36,7 @@ class Grounder:
 
     def _missing(self, atom: str, span: Span) -> TranslationError:
         vocab = self.vocabulary
-        candidates = list(vocab.propositions)
-        if isinstance(vocab, ObjectVocabulary):
-            candidates += [
-                t.format(d.token, d.token) for t in vocab.templates.values() for d in vocab.descriptions()
-            ]
-        close = difflib.get_close_matches(atom, candidates, n=3, cutoff=0.6)
+        close = vocab.suggest(atom)
         hint = f"; did you mean {', '.join(close)}?" if close else ""
         words = self.text[span[0] : span[1]]
         return TranslationError(
