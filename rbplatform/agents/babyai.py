@@ -39,7 +39,11 @@ class CellBagOfWords(nn.Module):
 
     def forward(self, image: torch.Tensor) -> torch.Tensor:
         ids = image.long().clamp_(0, _CELL_VALUES - 1) + self.offsets
-        out = self.embedding(ids.reshape(-1, 3))
+        # the bag's sum as a product of the cells' 3-hot rows with the table: the same function of the same
+        # parameters, but a dense matmul, whose backward is far cheaper on a CPU than embedding_bag's
+        weight = self.embedding.weight
+        hot = weight.new_zeros(ids.numel() // 3, weight.shape[0]).scatter_(1, ids.reshape(-1, 3), 1.0)
+        out = hot @ weight
         return out.reshape(*image.shape[:-1], -1).permute(0, 3, 1, 2)
 
 
@@ -75,10 +79,25 @@ class InstructionGRU(nn.Module):
         if bool((tokens == tokens[:1]).all()):  # one mission for the whole batch
             distinct, rows = tokens[:1], torch.zeros(tokens.shape[0], dtype=torch.long, device=tokens.device)
         else:
-            distinct, rows = torch.unique(tokens, dim=0, return_inverse=True)
+            distinct, rows = self._distinct(tokens)
         if torch.is_grad_enabled():
             return self._encode(distinct)[rows]
         return self._cached(distinct)[rows]
+
+    def _distinct(self, tokens: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The distinct rows of ``tokens`` and each row's index among them (as ``torch.unique(dim=0)``).
+
+        A short mission packs exactly into one int64 (``bits`` per token), and a 1-D unique is much cheaper
+        than the row-wise one; longer missions take the row-wise one.
+        """
+        bits = max(self.vocab_size - 1, 1).bit_length()
+        if tokens.shape[-1] * bits > 62:
+            return torch.unique(tokens, dim=0, return_inverse=True)
+        clamped = tokens.clamp(0, self.vocab_size - 1)
+        shifts = torch.arange(tokens.shape[-1], device=tokens.device) * bits
+        keys = (clamped << shifts).sum(-1)
+        _, first, rows = _unique_first(keys)
+        return tokens[first], rows
 
     def _encode(self, distinct: torch.Tensor) -> torch.Tensor:
         outputs, _ = self.gru(self.embedding(distinct.clamp(0, self.vocab_size - 1)))
@@ -99,6 +118,14 @@ class InstructionGRU(nn.Module):
             for i, encoded in zip(missing, self._encode(distinct[missing]), strict=True):
                 self._cache[keys[i]] = encoded
         return torch.stack([self._cache[k] for k in keys])
+
+
+def _unique_first(keys: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Sorted distinct ``keys``, the index of one occurrence of each, and each key's index among them."""
+    values, rows = torch.unique(keys, return_inverse=True)
+    first = torch.empty(values.shape[0], dtype=torch.long, device=keys.device)
+    first.scatter_(0, rows, torch.arange(keys.shape[0], device=keys.device))
+    return values, first, rows
 
 
 class BabyAINetwork(nn.Module):

@@ -130,3 +130,32 @@ def test_babyai_network_accepts_any_leading_batch_shape():
     assert logits.shape == (4, 5, 7) and value.shape == (4, 5, 1)
     flat_logits, _ = net(image.reshape(20, 7, 7, 3), mission.reshape(20, 10), onehot.reshape(20, 3))
     assert torch.allclose(flat_logits.reshape(4, 5, 7), logits, atol=1e-6)
+
+
+def test_cell_embedding_is_the_bag_sum_and_its_gradient():
+    from rbplatform.agents.babyai import CellBagOfWords
+
+    torch.manual_seed(0)
+    cells = CellBagOfWords(8)
+    image = torch.randint(0, 20, (5, 7, 7, 3), dtype=torch.uint8)  # values past the table are clamped
+    ids = image.long().clamp(0, 15) + cells.offsets
+    bag = cells.embedding(ids.reshape(-1, 3)).reshape(5, 7, 7, 8).permute(0, 3, 1, 2)
+    out = cells(image)
+    assert out.shape == (5, 8, 7, 7) and torch.allclose(out, bag, atol=1e-6)
+    (grad_ours,) = torch.autograd.grad(out.square().sum(), cells.embedding.weight)
+    (grad_bag,) = torch.autograd.grad(bag.square().sum(), cells.embedding.weight)
+    assert torch.allclose(grad_ours, grad_bag, atol=1e-5)
+
+
+@pytest.mark.parametrize("length", [6, 40])  # packed into one int64 / the row-wise unique
+def test_distinct_missions_match_torch_unique(length):
+    from rbplatform.agents.babyai import InstructionGRU
+
+    torch.manual_seed(1)
+    gru = InstructionGRU(vocab_size=56, word_dim=4, hidden=4)
+    tokens = torch.randint(0, 56, (200, length))
+    tokens[::2] = tokens[1]
+    tokens[5, 0] = 99  # out of the vocabulary: clamped by the GRU's embedding as well
+    distinct, rows = gru._distinct(tokens)
+    assert torch.equal(distinct[rows], tokens)
+    assert len(distinct) == len(torch.unique(tokens, dim=0))
