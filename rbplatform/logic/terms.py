@@ -67,8 +67,27 @@ _END = operator.attrgetter("end")
 CUBE_PAIRS = 64  # beyond this many cube pairs, absorption only drops supersets (cheap, still sound)
 
 
-def _subset_implies(c: frozenset, d: frozenset) -> bool:
-    return d <= c
+def _subset_index(cubes: frozenset) -> dict[Term | None, list[frozenset]]:
+    """The cubes by their least frequent term (``None`` for the empty cube): a proper subset of a cube
+    ``c`` can only sit under a term of ``c`` (or ``None``)."""
+    freq: dict[Term, int] = {}
+    for d in cubes:
+        for t in d:
+            freq[t] = freq.get(t, 0) + 1
+    index: dict[Term | None, list[frozenset]] = {}
+    for d in cubes:
+        index.setdefault(min(d, key=freq.__getitem__) if d else None, []).append(d)
+    return index
+
+
+def _has_subset_in(c: frozenset, index: dict, excluded) -> bool:
+    """Whether a cube of the :func:`_subset_index` ``index``, not in ``excluded``, is a proper subset of c."""
+    get = index.get
+    for key in (None, *c):
+        for d in get(key, ()):
+            if d < c and d not in excluded:
+                return True
+    return False
 
 
 MAX_CUBES = 256  # beyond this a Boolean combination of the user's stays one opaque obligation
@@ -85,6 +104,7 @@ class Terms:
         self._imp: dict[tuple[int, int], bool] = {}
         self._implies: dict[int, bool] = {}
         self._cube_imp: dict[tuple[frozenset, frozenset], bool] = {}
+        self._sub_index: dict[frozenset, dict] = {}
         self.tt = self._make(TT, None, None)
         self.ff = self._make(FF, None, None)
         self.end = self._make(END, None, None)
@@ -288,7 +308,14 @@ class Terms:
         only_x, only_y = xs - common, ys - common
         if not only_x or not only_y:
             return xs | ys
-        implies = self._cube_implies if len(only_x) * len(only_y) <= CUBE_PAIRS else _subset_implies
+        if len(only_x) * len(only_y) > CUBE_PAIRS:  # many cubes: only drop supersets
+            index_x, index_y = self._subset_index(xs), self._subset_index(ys)
+            drop_x = {c for c in only_x if _has_subset_in(c, index_y, ())}
+            drop_y = {d for d in only_y if _has_subset_in(d, index_x, drop_x)}
+            if not drop_x and not drop_y:
+                return xs | ys
+            return (xs | ys) - drop_x - drop_y
+        implies = self._cube_implies
         drop_x = set()
         for c in only_x:
             for d in ys:
@@ -438,7 +465,8 @@ class Terms:
         if len(cubes) <= 1:
             return cubes
         if len(cubes) > MAX_CUBES or len(cubes) ** 2 > CUBE_PAIRS:
-            return frozenset(c for c in cubes if not any(d < c for d in cubes))
+            index = _subset_index(cubes)
+            return frozenset(c for c in cubes if not _has_subset_in(c, index, ()))
         order = sorted(cubes, key=len)
         kept: list[frozenset] = []
         for i, c in enumerate(order):
@@ -449,6 +477,12 @@ class Terms:
                 continue
             kept.append(c)
         return frozenset(kept)
+
+    def _subset_index(self, cubes: frozenset) -> dict:
+        index = self._sub_index.get(cubes)
+        if index is None:
+            index = self._sub_index[cubes] = _subset_index(cubes)
+        return index
 
     def _cube_implies(self, c: frozenset, d: frozenset) -> bool:
         """Sound test that cube ``c`` implies cube ``d``: each term of ``d`` is implied by one of ``c``."""
