@@ -105,6 +105,7 @@ class Terms:
         self._implies: dict[int, bool] = {}
         self._cube_imp: dict[tuple[frozenset, frozenset], bool] = {}
         self._sub_index: dict[frozenset, dict] = {}
+        self._merged: dict[tuple[frozenset, frozenset], frozenset | None] = {}
         self.tt = self._make(TT, None, None)
         self.ff = self._make(FF, None, None)
         self.end = self._make(END, None, None)
@@ -429,6 +430,13 @@ class Terms:
             return d
         if d <= c:
             return c
+        key = (c, d)
+        r = self._merged.get(key, self)  # self: not known yet (None is a result: false)
+        if r is self:
+            r = self._merged[key] = self._merge_distinct(c, d)
+        return r
+
+    def _merge_distinct(self, c: frozenset, d: frozenset) -> frozenset | None:
         only_c, only_d = c - d, d - c
         neg, implies, known = self.neg, self.implies, self._implies
         for x in only_c:
