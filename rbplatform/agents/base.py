@@ -96,6 +96,9 @@ def build_actor_critic(network: nn.Module, in_keys: Sequence[str], action_spec: 
         out_keys=["action"],
         spec=action_spec,
         distribution_class=Categorical,
+        # no argument checks on every distribution built (each collection step and minibatch): the
+        # logits come from the network and the actions from the policy or the buffer
+        distribution_kwargs={"validate_args": False},
         return_log_prob=True,
     )
     value = ValueOperator(_Head(shared, 1), in_keys=in_keys)

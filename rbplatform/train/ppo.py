@@ -126,7 +126,9 @@ def train(
     advantage = GAE(
         gamma=algo["gamma"], lmbda=algo["gae_lambda"], value_network=agent.value, deactivate_vmap=True
     )
-    optimizer = torch.optim.Adam(agent.parameters(), lr=algo["lr"], eps=algo["adam_eps"])
+    # foreach: Adam's update for all parameters in a few batched ops (the same update; on a CPU torch
+    # otherwise steps parameter by parameter, which costs more than the arithmetic at this model size)
+    optimizer = torch.optim.Adam(agent.parameters(), lr=algo["lr"], eps=algo["adam_eps"], foreach=True)
 
     # where we start from: nothing, or the last checkpoint of a killed run
     update = frames = episodes_seen = 0
@@ -190,7 +192,9 @@ def train(
                     optimizer.zero_grad(set_to_none=True)
                     loss.backward()
                     grad_norms.append(
-                        torch.nn.utils.clip_grad_norm_(agent.parameters(), algo["max_grad_norm"])
+                        torch.nn.utils.clip_grad_norm_(
+                            agent.parameters(), algo["max_grad_norm"], foreach=True
+                        )
                     )
                     optimizer.step()
                     for key in (
