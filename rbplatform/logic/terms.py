@@ -395,17 +395,13 @@ class Terms:
                 return None
         if len(atoms) <= 1:
             return frozenset(atoms)
+        op_pairs = _implier_pairs(frozenset([x.op for x in atoms]))
+        if not op_pairs:
+            return frozenset(atoms)
         by_op: dict[int, list[Term]] = {}
         for x in atoms:
             by_op.setdefault(x.op, []).append(x)
-        checks = [
-            (weaker, stronger)
-            for q, weaker in by_op.items()
-            for p in _IMPLIERS[q]
-            if (stronger := by_op.get(p)) is not None
-        ]
-        if not checks:
-            return frozenset(atoms)
+        checks = [(by_op[q], by_op[p]) for q, p in op_pairs]
         implies, known = self.implies, self._implies
         drop: set[Term] = set()
         for weaker, stronger in checks:
@@ -766,6 +762,12 @@ def _may_relate(ops_a: frozenset[int], ops_b: frozenset[int]) -> bool:
 
 # for each op of q, the ops of p that may imply it
 _IMPLIERS = {q: tuple(p for p in range(RSTAR + 1) if (p, q) in _MAY_IMPLY) for q in range(RSTAR + 1)}
+
+
+@functools.cache
+def _implier_pairs(ops: frozenset[int]) -> tuple[tuple[int, int], ...]:
+    """The (op of q, op of p) pairs among ``ops`` for which a p may imply a q."""
+    return tuple((q, p) for q in sorted(ops) for p in _IMPLIERS[q] if p in ops)
 
 
 def _by_id(t: Term) -> int:
