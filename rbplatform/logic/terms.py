@@ -310,9 +310,8 @@ class Terms:
         if not only_x or not only_y:
             return xs | ys
         if len(only_x) * len(only_y) > CUBE_PAIRS:  # many cubes: only drop supersets
-            index_x, index_y = self._subset_index(xs), self._subset_index(ys)
-            drop_x = {c for c in only_x if _has_subset_in(c, index_y, ())}
-            drop_y = {d for d in only_y if _has_subset_in(d, index_x, drop_x)}
+            drop_x = self._with_subset_in(only_x, ys, ())
+            drop_y = self._with_subset_in(only_y, xs, drop_x)
             if not drop_x and not drop_y:
                 return xs | ys
             return (xs | ys) - drop_x - drop_y
@@ -481,6 +480,13 @@ class Terms:
                 continue
             kept.append(c)
         return frozenset(kept)
+
+    def _with_subset_in(self, cands, cubes: frozenset, excluded) -> set:
+        """The cubes of ``cands`` that have a proper subset in ``cubes`` (not in ``excluded``)."""
+        if len(cands) <= 4 or len(cubes) <= 16:  # compare directly: no index is worth building
+            return {c for c in cands if any(d < c and d not in excluded for d in cubes)}
+        index = self._subset_index(cubes)
+        return {c for c in cands if _has_subset_in(c, index, excluded)}
 
     def _subset_index(self, cubes: frozenset) -> dict:
         index = self._sub_index.get(cubes)
