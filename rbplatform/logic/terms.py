@@ -483,8 +483,9 @@ class Terms:
 
     def _with_subset_in(self, cands, cubes: frozenset, excluded) -> set:
         """The cubes of ``cands`` that have a proper subset in ``cubes`` (not in ``excluded``)."""
-        if len(cands) <= 4 or len(cubes) <= 16:  # compare directly: no index is worth building
-            return {c for c in cands if any(d < c and d not in excluded for d in cubes)}
+        if len(cands) <= 4 or len(cubes) <= 64:  # compare directly (in C): no index is worth building
+            pool = cubes - excluded if excluded else cubes
+            return {c for c in cands if any(map(c.__gt__, pool))}
         index = self._subset_index(cubes)
         return {c for c in cands if _has_subset_in(c, index, excluded)}
 
