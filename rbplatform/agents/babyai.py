@@ -144,10 +144,11 @@ class BabyAINetwork(nn.Module):
         embedding_dim: int = 128,
     ):
         super().__init__()
-        # the cells embedded in channels/2, one 2x2 convolution (7x7 -> 6x6) and a 2x2 max-pool, then FiLM at
-        # 3x3: cheap enough for a CPU
+        # the cells embedded in channels/2, one 2x2 convolution (7x7 -> 6x6), ReLU and a 2x2 max-pool, then
+        # FiLM at 3x3: cheap enough for a CPU. The pool comes before the ReLU: max and ReLU commute (values
+        # and gradients alike), and the ReLU then runs on a quarter of the elements
         self.stem = nn.Sequential(
-            CellBagOfWords(channels // 2), nn.Conv2d(channels // 2, channels, 2), nn.ReLU(), nn.MaxPool2d(2)
+            CellBagOfWords(channels // 2), nn.Conv2d(channels // 2, channels, 2), nn.MaxPool2d(2), nn.ReLU()
         )
         self.text = InstructionGRU(vocab_size, word_dim, text_dim)
         self.films = nn.ModuleList(FiLM(channels, text_dim) for _ in range(film_layers))

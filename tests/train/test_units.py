@@ -159,3 +159,21 @@ def test_distinct_missions_match_torch_unique(length):
     distinct, rows = gru._distinct(tokens)
     assert torch.equal(distinct[rows], tokens)
     assert len(distinct) == len(torch.unique(tokens, dim=0))
+
+
+def test_stem_pools_before_relu_exactly_as_relu_then_pool():
+    from rbplatform.agents.babyai import BabyAINetwork
+
+    torch.manual_seed(2)
+    net = BabyAINetwork(n_actions=7, vocab_size=40)
+    image = torch.randint(0, 12, (16, 7, 7, 3), dtype=torch.uint8)
+    cells, conv, pool, relu = net.stem
+    assert isinstance(pool, torch.nn.MaxPool2d) and isinstance(relu, torch.nn.ReLU)
+    features = conv(cells(image))
+    ours = net.stem(image)
+    reference = pool(relu(features))
+    assert torch.equal(ours, reference)
+    probe = torch.randn_like(ours)
+    grads_ours = torch.autograd.grad((ours * probe).sum(), list(net.stem.parameters()))
+    grads_ref = torch.autograd.grad((reference * probe).sum(), list(net.stem.parameters()))
+    assert all(torch.equal(a, b) for a, b in zip(grads_ours, grads_ref, strict=True))
