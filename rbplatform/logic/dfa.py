@@ -116,27 +116,7 @@ class DFA:
     @classmethod
     def _from_mtbdd(cls, atoms, bdd: MTBDD, roots: Sequence[int], accepting, initial=0, labels=None) -> DFA:
         """Copy the nodes reachable from ``roots`` of an MTBDD whose leaves are state numbers."""
-        ref: dict[int, int] = {}
-        node_var: list[int] = []
-        node_lo: list[int] = []
-        node_hi: list[int] = []
-
-        def copy(n: int) -> int:
-            r = ref.get(n)
-            if r is not None:
-                return r
-            if bdd.is_leaf(n):
-                r = -1 - int(bdd.value[n])
-            else:
-                lo, hi = copy(bdd.lo[n]), copy(bdd.hi[n])
-                r = len(node_var)
-                node_var.append(bdd.var[n])
-                node_lo.append(lo)
-                node_hi.append(hi)
-            ref[n] = r
-            return r
-
-        out_roots = [copy(r) for r in roots]
+        node_var, node_lo, node_hi, out_roots = _flatten(bdd, roots)
         return cls(atoms, node_var, node_lo, node_hi, out_roots, accepting, initial, labels)
 
     @classmethod
@@ -526,7 +506,11 @@ def _diagrams_of(table: np.ndarray, k: int) -> tuple[list[int], list[int], list[
             return bdd.leaf(int(row[0]))
         return bdd.node(var, build(row[0::2], var + 1), build(row[1::2], var + 1))
 
-    roots = [build(row, 0) for row in table]
+    return _flatten(bdd, [build(row, 0) for row in table])
+
+
+def _flatten(bdd: Any, roots: Sequence[int]) -> tuple[list[int], list[int], list[int], list[int]]:
+    """The nodes reachable from ``roots`` as flat arrays (var, lo, hi); a leaf of state q is ``-1 - q``."""
     ref: dict[int, int] = {}
     node_var: list[int] = []
     node_lo: list[int] = []
