@@ -39,7 +39,7 @@ from rbplatform.vocabulary import ObjectDescription, ObjectVocabulary, Vocabular
 MOTION = {"go", "find", "continue", "leave", "be"}
 # Subordinators about the manner of one clause bind to the clause they modify; temporal ones ("after you",
 # "before") bind to the whole coordinated chain before them, as the Baby Language defines.
-LOW_ATTACHING = {"until", "till", "while", "whilst", "as", "without", "unless", "to", "by", "so"}
+LOW_ATTACHING = {"until", "till", "while", "whilst", "as", "when", "without", "unless", "to", "by", "so"}
 PLACE_ROLES = (
     "Destination",
     "Goal",

@@ -6,6 +6,7 @@ null-subject restoration: an imperative clause (a verb with no subject) gets the
 
 from __future__ import annotations
 
+import itertools
 import re
 from dataclasses import dataclass, field
 from typing import Any
@@ -66,6 +67,7 @@ class Parse:
     text: str
     words: list[Word]
     restored_subjects: list[int] = field(default_factory=list)
+    run_on_splits: int = 0  # sentences split off a command written without punctuation
 
     def __iter__(self):
         return iter(self.words[1:])
@@ -243,6 +245,56 @@ def constrain_tags(doc: Any, nouns: set[str], lexicon: Any) -> None:
             ):
                 w.upos, w.xpos, w.feats, w.lemma = "VERB", "VB", "Mood=Imp|VerbForm=Fin", low
             previous = low
+
+
+# Words that can end a phrase before the next imperative of a run-on command ("go back push the chair").
+PHRASE_FINAL_ADVERBS = {"there", "here", "back", "again", "away", "around", "left", "right", "forward"}
+
+
+def run_on_boundaries(words: list[Any], lexicon: Any) -> list[int]:
+    """Indices (0-based) where a new imperative starts inside one tagged sentence of a command written
+    without punctuation: a base-form verb right after a word that ends a phrase (a noun, an adjective, a
+    number, "there", "back"), as in "go to the red room push the chair" or "avoid yellow find green".
+
+    The part before the cut must have a verb of the lexicon (not a vocative: "robot c move ..."). A verb
+    after an agent ("let the robot go"), a pronoun, a particle, "to" or an auxiliary does not start a
+    sentence, and neither does a participle or a gerund ("go to the blue room avoiding the red room").
+    """
+    cuts = []
+    for i in range(1, len(words) - 1):
+        w, prev = words[i], words[i - 1]
+        if w.upos != "VERB" or w.xpos != "VB":
+            continue
+        final = prev.upos in ("NOUN", "PROPN", "ADJ", "NUM") or (
+            prev.upos == "ADV" and prev.text.lower() in PHRASE_FINAL_ADVERBS
+        )
+        start = cuts[-1] if cuts else 0
+        has_verb = any(
+            v.upos == "VERB" and lexicon.is_verb(v.lemma or "") for v in words[start:i]
+        )  # not a vocative ("robot c move ...")
+        if final and has_verb and prev.text.lower() not in AGENT_NOUNS and i - start > 1:
+            cuts.append(i)
+    return cuts
+
+
+def split_run_ons(doc: Any, lexicon: Any) -> tuple[Any, int]:
+    """The tagged document with each run-on command split into sentences (see :func:`run_on_boundaries`),
+    and the number of splits; a sentence with multi-word tokens is left as it is."""
+    from stanza.models.common.doc import Document
+
+    sentences, splits = [], 0
+    for sentence in doc.sentences:
+        rows = sentence.to_dict()
+        cuts = (
+            run_on_boundaries(sentence.words, lexicon) if len(sentence.tokens) == len(sentence.words) else []
+        )
+        bounds = [0, *cuts, len(rows)]
+        for a, b in itertools.pairwise(bounds):
+            sentences.append([dict(row, id=k + 1) for k, row in enumerate(rows[a:b])])
+        splits += len(cuts)
+    if not splits:
+        return doc, 0
+    return Document(sentences, text=doc.text), splits
 
 
 SUBJECT_RELS = ("nsubj", "csubj", "expl")

@@ -20,6 +20,7 @@ from rbp_nlp.syntax import (
     normalise,
     repair_objects,
     restore_null_subjects,
+    split_run_ons,
 )
 from rbp_nlp.tree import to_ltlf
 from rbplatform.translate import Reading, Translation, TranslationError
@@ -71,8 +72,10 @@ class NLPTranslator:
         constrain_tags(
             doc, domain_nouns(vocabulary, self.lexicon) if vocabulary is not None else set(), self.lexicon
         )
+        doc, splits = split_run_ons(doc, self.lexicon)
         doc = pipeline.process(doc, processors="depparse")
         parse = from_stanza(normalised, doc)
+        parse.run_on_splits = splits
         is_predicate = lambda w: self.segmenter.is_predicate(parse, w)  # noqa: E731
         repair_objects(parse, is_predicate)
         return restore_null_subjects(parse, is_predicate)
@@ -120,6 +123,11 @@ class NLPTranslator:
         formula = to_ltlf(task)
         derivation = (
             f"parse: {parse.tree_string()}",
+            *(
+                [f"run-on command split into {parse.run_on_splits + 1} sentences"]
+                if parse.run_on_splits
+                else []
+            ),
             *(
                 f"restored subject 'you' of {parse.words[i].text!r} (imperative)"
                 for i in parse.restored_subjects
