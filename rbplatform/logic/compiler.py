@@ -34,6 +34,7 @@ from rbplatform.errors import RbpError
 from . import syntax as s
 from .dfa import DFA, _column_order
 from .mtbdd import LEAF, MTBDD
+from .obligations import FALSE, TRUE, Obligations, State, state_labels
 from .parser import parse
 from .terms import (
     ALWAYS,
@@ -60,8 +61,6 @@ from .terms import (
     TT,
     UNTIL,
     WNEXT,
-    State,
-    StateLabels,
     Term,
     Terms,
 )
@@ -86,12 +85,12 @@ class _Derivatives:
 
     def __init__(self, terms: Terms):
         self.terms = terms
+        self.ob = Obligations(terms)
         self.bdd = MTBDD()
-        self.tt = self.bdd.leaf(terms.true_state)
-        self.ff = self.bdd.leaf(terms.false_state)
+        self.tt = self.bdd.leaf(self.ob.true_state)
+        self.ff = self.bdd.leaf(self.ob.false_state)
         self._delta: dict[Term, int] = {}
-        self._delta_state: dict[State, int] = {}
-        self._delta_cube: dict[frozenset[Term], int] = {}
+        self._delta_node: dict[int, int] = {}
         self._modal: dict[tuple, int] = {}
         self._strip: dict[Term, Term] = {}
         self._and: dict[int, int] = {}
@@ -117,7 +116,7 @@ class _Derivatives:
         var, lo, hi = bdd.var, bdd.lo, bdd.hi
         va, vb = var[a], var[b]
         if va == LEAF and vb == LEAF:
-            r = bdd.leaf(self.terms.state_and(bdd.value[a], bdd.value[b]))
+            r = bdd.leaf(self.ob.state_and(bdd.value[a], bdd.value[b]))
         elif va == vb:
             r = bdd.node(va, self.conj(lo[a], lo[b]), self.conj(hi[a], hi[b]))
         elif va < vb:
@@ -146,7 +145,7 @@ class _Derivatives:
         var, lo, hi = bdd.var, bdd.lo, bdd.hi
         va, vb = var[a], var[b]
         if va == LEAF and vb == LEAF:
-            r = bdd.leaf(self.terms.state_or(bdd.value[a], bdd.value[b]))
+            r = bdd.leaf(self.ob.state_or(bdd.value[a], bdd.value[b]))
         elif va == vb:
             r = bdd.node(va, self.disj(lo[a], lo[b]), self.disj(hi[a], hi[b]))
         elif va < vb:
@@ -158,79 +157,37 @@ class _Derivatives:
 
     # ------------------------------------------------------------------------------- derivatives
     def leaf(self, t: Term) -> int:
-        return self.bdd.leaf(self.terms.state_of(t))
+        return self.bdd.leaf(self.ob.state_of(t))
 
     def delta_state(self, st: State) -> int:
-        """The MTBDD of successors of a state: ``|`` over its cubes of ``&`` over their terms."""
-        r = self._delta_state.get(st)
+        """The MTBDD of successors of a state."""
+        return self.delta_node(st.node)
+
+    def delta_node(self, n: int) -> int:
+        """The successors of a state's BDD node: ``δ(v ? hi : lo) = δ(v) & δ(hi) | δ(!v) & δ(lo)``
+        (memoized per node, so states share the work of their common sub-diagrams)."""
+        if n <= TRUE:
+            return self.tt if n == TRUE else self.ff
+        r = self._delta_node.get(n)
         if r is not None:
             return r
-        cubes = list(st.cubes)
-        if len(cubes) == 1:
-            r = self.delta_cube(cubes[0])
-        elif not cubes:
-            r = self.ff
-        else:  # factor out the terms every cube shares: (C & D1) | (C & D2) = C & (D1 | D2)
-            common = frozenset.intersection(*cubes)
-            rest = self.ff
-            for cube in cubes:
-                rest = self.disj(rest, self.delta_cube(cube - common) if common else self.delta_cube(cube))
-                if rest == self.tt:
-                    break
-            r = self.conj(self.delta_cube(common), rest) if common else rest
-        self._delta_state[st] = r
-        return r
-
-    def delta_cube(self, cube: frozenset[Term]) -> int:
-        """``&`` of the derivatives of the terms of a cube (memoized per cube)."""
-        r = self._delta_cube.get(cube)
-        if r is not None:
-            return r
-        bdd, terms = self.bdd, self.terms
-        var, value = bdd.var, bdd.value
-        memo = self._delta
-        # letter-independent successors (X φ, ...) are merged in one go; the rest by conj
-        fixed_terms: set[Term] = set()  # the union of the single-cube fixed successors
-        fixed: list[State] = []  # the others
-        varying: list[int] = []
-        for t in cube:  # any order: the diagrams and states are canonical
-            d = memo.get(t)
-            if d is None:
-                d = self.delta(t)
-            if var[d] == LEAF:
-                st = value[d]
-                one = st.one
-                if one is not None:
-                    fixed_terms |= one
-                else:
-                    fixed.append(st)
-            else:
-                varying.append(d)
-        r = self.tt
-        if len(varying) > 1:  # bottom variables first: the folds of cubes that share them are shared
-            varying.sort(key=var.__getitem__)
-        for d in varying:
-            r = self.conj(r, d)
-            if r == self.ff:
-                break
-        if r != self.ff and (fixed_terms or fixed):
-            if fixed_terms:
-                merged = terms.cube_state(fixed_terms)
-                fixed.append(merged)
-            r = self._and_leaf(r, terms.state_and_all(fixed), {})
-        self._delta_cube[cube] = r
-        return r
-
-    def _and_leaf(self, n: int, st: State, memo: dict[int, int]) -> int:
-        """``conj(n, leaf(st))``: every leaf of ``n`` anded with one state."""
-        bdd = self.bdd
-        if bdd.var[n] == LEAF:
-            return bdd.leaf(self.terms.state_and(bdd.value[n], st))
-        r = memo.get(n)
-        if r is None:
-            r = memo[n] = bdd.node(
-                bdd.var[n], self._and_leaf(bdd.lo[n], st, memo), self._and_leaf(bdd.hi[n], st, memo)
+        ob = self.ob
+        v, lo, hi = ob.var[n], ob.lo[n], ob.hi[n]
+        # δ(!v) is the pointwise complement of δ(v): the cases with a constant child need one of them
+        if lo == FALSE:
+            r = self.conj(self.delta(ob.pos[v]), self.delta_node(hi))
+        elif hi == FALSE:
+            r = self.conj(self.delta(ob.neg[v]), self.delta_node(lo))
+        elif hi == TRUE:
+            r = self.disj(self.delta(ob.pos[v]), self.delta_node(lo))
+        elif lo == TRUE:
+            r = self.disj(self.delta(ob.neg[v]), self.delta_node(hi))
+        else:
+            r = self.disj(
+                self.conj(self.delta(ob.pos[v]), self.delta_node(hi)),
+                self.conj(self.delta(ob.neg[v]), self.delta_node(lo)),
             )
+        self._delta_node[n] = r
         return r
 
     def delta(self, t: Term) -> int:
@@ -389,12 +346,12 @@ def _compile(f: s.Formula, atoms: Sequence[str] | None, max_states: int) -> DFA:
     order = _resolve_atoms(f, atoms)
     terms = Terms(order)
     derivs = _Derivatives(terms)
-    initial = terms.state_of(terms.from_formula(s.nnf(f)))
+    initial = derivs.ob.state_of(terms.from_formula(s.nnf(f)))
     states, roots = _explore(derivs, initial, max_states, f)
     if len(order) <= DENSE_MAX_ATOMS and len(states) << len(order) <= DENSE_MAX_ENTRIES:
-        dfa = _minimize_dense(derivs.bdd, states, roots, order, terms)
+        dfa = _minimize_dense(derivs.bdd, states, roots, order, derivs.ob)
     else:
-        dfa = _minimize(derivs.bdd, states, roots, order, terms)
+        dfa = _minimize(derivs.bdd, states, roots, order, derivs.ob)
     terms.release()
     return dfa
 
@@ -448,7 +405,7 @@ def _explore(
     return states, roots
 
 
-def _minimize(bdd: MTBDD, states: list[State], roots: list[int], atoms, terms: Terms) -> DFA:
+def _minimize(bdd: MTBDD, states: list[State], roots: list[int], atoms, ob: Obligations) -> DFA:
     """Partition refinement on the decision diagrams, then the quotient numbered breadth first.
 
     A state's signature is its diagram with each leaf replaced by the leaf's block, reduced and
@@ -556,10 +513,10 @@ def _minimize(bdd: MTBDD, states: list[State], roots: list[int], atoms, terms: T
                 sig[n] = new
                 for state in rooted.get(n, ()):
                     touched.add(block[state])
-    return _quotient(states, roots, block, sig, entries, atoms, terms)
+    return _quotient(states, roots, block, sig, entries, atoms, ob)
 
 
-def _quotient(states, roots, block, sig, entries, atoms, terms: Terms) -> DFA:
+def _quotient(states, roots, block, sig, entries, atoms, ob: Obligations) -> DFA:
     """The DFA of the blocks: states numbered breadth first from the initial block, nodes copied from
     the final signature table (only those in use)."""
     rep: dict[int, int] = {}
@@ -599,7 +556,7 @@ def _quotient(states, roots, block, sig, entries, atoms, terms: Terms) -> DFA:
     accepting = [i for i, b in enumerate(order) if states[rep[b]].end]
     labels = None
     if len(order) <= MAX_LABELLED_STATES:
-        labels = StateLabels(terms.atoms, [states[rep[b]] for b in order])
+        labels = state_labels(ob, [states[rep[b]] for b in order])
     dfa = DFA(atoms, node_var, node_lo, node_hi, out_roots, accepting, initial=0, labels=labels)
     # minimal: the states that cannot accept are one rejecting state whose every letter loops
     acc = set(accepting)
@@ -607,7 +564,7 @@ def _quotient(states, roots, block, sig, entries, atoms, terms: Terms) -> DFA:
     return dfa
 
 
-def _minimize_dense(bdd: MTBDD, states: list[State], roots: list[int], atoms, terms: Terms) -> DFA:
+def _minimize_dense(bdd: MTBDD, states: list[State], roots: list[int], atoms, ob: Obligations) -> DFA:
     """Moore refinement on the dense table (numpy), for small alphabets; numbered like :func:`_quotient`."""
     k = len(atoms)
     width = 1 << k
@@ -661,7 +618,7 @@ def _minimize_dense(bdd: MTBDD, states: list[State], roots: list[int], atoms, te
     accepting = [j for j, s_ in enumerate(reps) if states[s_].end]
     labels = None
     if len(order) <= MAX_LABELLED_STATES:
-        labels = StateLabels(terms.atoms, [states[s_] for s_ in reps])
+        labels = state_labels(ob, [states[s_] for s_ in reps])
     dfa = DFA._from_dense(atoms, dense, accepting, initial=0, labels=labels)
     # minimal: the states that cannot accept are one rejecting state whose every letter loops
     loops = (dense == np.arange(len(order))[:, None]).all(axis=1)

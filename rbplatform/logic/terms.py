@@ -13,8 +13,6 @@ that is valid at every position, the end included.
 
 from __future__ import annotations
 
-import functools
-import operator
 from collections.abc import Sequence
 
 from . import syntax as s
@@ -42,57 +40,6 @@ class Term:
         return f"Term({self.id})"
 
 
-class State:
-    """A state of the construction: a disjunction of cubes, each a conjunction of obligation terms.
-
-    ``cubes`` is a frozenset of frozensets of terms, reduced: no cube holds a term and its dual or a term
-    implied by another of its terms, and no cube implies another cube. ``TRUE`` is one empty cube,
-    ``FALSE`` no cube. The representation is finite over a finite closure of terms, so the exploration
-    terminates; it is canonical only up to the cheap reasoning, which minimization makes up for.
-    """
-
-    __slots__ = ("cubes", "end", "id", "one")
-
-    def __init__(self, cubes: frozenset[frozenset[Term]], ident: int):
-        self.cubes = cubes
-        self.id = ident
-        self.end = any(all(map(_END, cube)) for cube in cubes)
-        self.one: frozenset[Term] | None = next(iter(cubes)) if len(cubes) == 1 else None  # a lone cube
-
-    def __repr__(self) -> str:
-        return f"State({self.id})"
-
-
-_END = operator.attrgetter("end")
-CUBE_PAIRS = 64  # beyond this many cube pairs, absorption only drops supersets (cheap, still sound)
-
-
-def _subset_index(cubes: frozenset) -> dict[Term | None, list[frozenset]]:
-    """The cubes by their least frequent term (``None`` for the empty cube): a proper subset of a cube
-    ``c`` can only sit under a term of ``c`` (or ``None``)."""
-    freq: dict[Term, int] = {}
-    for d in cubes:
-        for t in d:
-            freq[t] = freq.get(t, 0) + 1
-    index: dict[Term | None, list[frozenset]] = {}
-    for d in cubes:
-        index.setdefault(min(d, key=freq.__getitem__) if d else None, []).append(d)
-    return index
-
-
-def _has_subset_in(c: frozenset, index: dict, excluded) -> bool:
-    """Whether a cube of the :func:`_subset_index` ``index``, not in ``excluded``, is a proper subset of c."""
-    get = index.get
-    for key in (None, *c):
-        for d in get(key, ()):
-            if d < c and d not in excluded:
-                return True
-    return False
-
-
-MAX_CUBES = 256  # beyond this a Boolean combination of the user's stays one opaque obligation
-
-
 class Terms:
     """The interning table of one compilation, with the Boolean constructors and the implication test."""
 
@@ -103,19 +50,10 @@ class Terms:
         self._neg: dict[int, Term] = {}
         self._imp: dict[tuple[int, int], bool] = {}
         self._implies: dict[int, bool] = {}
-        self._cube_imp: dict[tuple[frozenset, frozenset], bool] = {}
-        self._sub_index: dict[frozenset, dict] = {}
-        self._merged: dict[tuple[frozenset, frozenset], frozenset | None] = {}
         self.tt = self._make(TT, None, None)
         self.ff = self._make(FF, None, None)
         self.end = self._make(END, None, None)
         self.nend = self._make(NEND, None, None)
-        self._states: dict[frozenset, State] = {}
-        self._state_of: dict[Term, State] = {}
-        self._state_and: dict[tuple[int, int], State] = {}
-        self._state_or: dict[tuple[int, int], State] = {}
-        self.true_state = self._state(frozenset({frozenset()}))
-        self.false_state = self._state(frozenset())
 
     def release(self) -> None:
         """Break the only reference cycles (term <-> its negation), so that reference counting frees
@@ -258,273 +196,6 @@ class Terms:
         t.ng, n.ng = n, t
         return n
 
-    # ------------------------------------------------------------------------------------- states
-    def _state(self, cubes: frozenset) -> State:
-        st = self._states.get(cubes)
-        if st is None:
-            st = self._states[cubes] = State(cubes, len(self._states))
-        return st
-
-    def state_of(self, t: Term) -> State:
-        """The state of one term: Boolean structure on top becomes cubes (if not too many)."""
-        st = self._state_of.get(t)
-        if st is not None:
-            return st
-        if t.op == TT:
-            st = self.true_state
-        elif t.op == FF:
-            st = self.false_state
-        elif t.op == OR:
-            st = self.false_state
-            for c in t.a:
-                st = self.state_or(st, self.state_of(c))
-        elif t.op == AND:
-            st = self.true_state
-            for c in t.a:
-                st = self.state_and(st, self.state_of(c))
-                if len(st.cubes) > MAX_CUBES:
-                    st = self._state(frozenset({frozenset({t})}))
-                    break
-        else:
-            st = self._state(frozenset({frozenset({t})}))
-        self._state_of[t] = st
-        return st
-
-    def state_or(self, x: State, y: State) -> State:
-        if x is y or not y.cubes:
-            return x
-        if not x.cubes:
-            return y
-        if x.id > y.id:
-            x, y = y, x
-        key = (x.id, y.id)
-        st = self._state_or.get(key)
-        if st is None:
-            st = self._state_or[key] = self._state(self._absorb_across(x.cubes, y.cubes))
-        return st
-
-    def _absorb_across(self, xs: frozenset, ys: frozenset) -> frozenset:
-        """The union of two absorbed cube sets, absorbed: only cubes from different sides compare."""
-        common = xs & ys
-        only_x, only_y = xs - common, ys - common
-        if not only_x or not only_y:
-            return xs | ys
-        if len(only_x) * len(only_y) > CUBE_PAIRS:  # many cubes: only drop supersets
-            drop_x = self._with_subset_in(only_x, ys, ())
-            drop_y = self._with_subset_in(only_y, xs, drop_x)
-            if not drop_x and not drop_y:
-                return xs | ys
-            return (xs | ys) - drop_x - drop_y
-        implies = self._cube_implies
-        drop_x = set()
-        for c in only_x:
-            for d in ys:
-                if implies(c, d):
-                    drop_x.add(c)
-                    break
-        drop_y = set()
-        for d in only_y:
-            for c in xs:
-                if c not in drop_x and implies(d, c):
-                    drop_y.add(d)
-                    break
-        if not drop_x and not drop_y:
-            return xs | ys
-        return (xs | ys) - drop_x - drop_y
-
-    def state_and(self, x: State, y: State) -> State:
-        if x is y or y is self.true_state:
-            return x
-        if x is self.true_state:
-            return y
-        if not x.cubes or not y.cubes:
-            return self.false_state
-        if x.id > y.id:
-            x, y = y, x
-        key = (x.id, y.id)
-        st = self._state_and.get(key)
-        if st is None and len(x.cubes) == 1 and len(y.cubes) == 1:  # the common case: two cubes
-            (c,), (d,) = x.cubes, y.cubes
-            m = self._merge_cubes(c, d)
-            st = self._state_and[key] = self.false_state if m is None else self._state(frozenset((m,)))
-        elif st is None:
-            cubes = set()
-            for c in x.cubes:
-                for d in y.cubes:
-                    m = self._merge_cubes(c, d)
-                    if m is not None:
-                        cubes.add(m)
-            st = self._state_and[key] = self._state(self._absorb(frozenset(cubes)))
-        return st
-
-    def state_and_all(self, parts: list[State]) -> State:
-        """The conjunction of several states; single cubes are merged at once."""
-        if len(parts) == 1:
-            return parts[0]
-        false = self.false_state
-        if any(st is false for st in parts):
-            return false
-        parts = [st for st in parts if st is not self.true_state]
-        if not parts:
-            return self.true_state
-        if len(parts) == 1:
-            return parts[0]
-        if all(len(st.cubes) == 1 for st in parts):
-            atoms: set[Term] = set()
-            for st in parts:
-                atoms |= next(iter(st.cubes))
-            cube = self._reduce_cube(atoms)
-            return self._state(frozenset({cube})) if cube is not None else self.false_state
-        out = self.true_state
-        for st in parts:
-            out = self.state_and(out, st)
-        return out
-
-    def cube_state(self, atoms: set[Term]) -> State:
-        """The state of the conjunction of ``atoms`` (one reduced cube, or false)."""
-        cube = self._reduce_cube(atoms)
-        return self.false_state if cube is None else self._state(frozenset((cube,)))
-
-    def _reduce_cube(self, atoms: set[Term]) -> frozenset | None:
-        """A reduced cube of the conjunction of ``atoms``, or None if it is false."""
-        neg = self.neg
-        for x in atoms:
-            n = x.ng
-            if (n if n is not None else neg(x)) in atoms:
-                return None
-        if len(atoms) <= 1:
-            return frozenset(atoms)
-        op_pairs = _implier_pairs(frozenset([x.op for x in atoms]))
-        if not op_pairs:
-            return frozenset(atoms)
-        by_op: dict[int, list[Term]] = {}
-        for x in atoms:
-            by_op.setdefault(x.op, []).append(x)
-        checks = [(by_op[q], by_op[p]) for q, p in op_pairs]
-        implies, known = self.implies, self._implies
-        drop: set[Term] = set()
-        for weaker, stronger in checks:
-            for x in weaker:
-                if x in drop:
-                    continue
-                xid = x.id
-                for y in stronger:
-                    if y is x or y in drop:
-                        continue
-                    r = known.get(y.id << 32 | xid)
-                    if r is None:
-                        r = implies(y, x)
-                    if r:
-                        drop.add(x)
-                        break
-        return frozenset(atoms - drop) if drop else frozenset(atoms)
-
-    def _merge_cubes(self, c: frozenset, d: frozenset) -> frozenset | None:
-        """The reduced conjunction of two reduced cubes, or None if it is false."""
-        if c <= d:
-            return d
-        if d <= c:
-            return c
-        key = (c, d)
-        r = self._merged.get(key, self)  # self: not known yet (None is a result: false)
-        if r is self:
-            r = self._merged[key] = self._merge_distinct(c, d)
-        return r
-
-    def _merge_distinct(self, c: frozenset, d: frozenset) -> frozenset | None:
-        only_c, only_d = c - d, d - c
-        neg, implies, known = self.neg, self.implies, self._implies
-        for x in only_c:
-            n = x.ng
-            if (n if n is not None else neg(x)) in only_d:
-                return None
-        drop = set()
-        may = _MAY_IMPLY
-        if not _may_relate(frozenset([x.op for x in only_c]), frozenset([y.op for y in only_d])):
-            return c | d
-        for x in only_c:
-            xid, xop = x.id, x.op
-            for y in only_d:
-                if y in drop:
-                    continue
-                yid, yop = y.id, y.op
-                if (yop, xop) in may:
-                    r = known.get(yid << 32 | xid)
-                    if r is None:
-                        r = implies(y, x)
-                    if r:
-                        drop.add(x)
-                        break
-                if (xop, yop) in may:
-                    r = known.get(xid << 32 | yid)
-                    if r is None:
-                        r = implies(x, y)
-                    if r:
-                        drop.add(y)
-        return (c | d) - drop if drop else c | d
-
-    def _absorb(self, cubes: frozenset) -> frozenset:
-        """Drop every cube that implies another (``C | D == D`` when ``C -> D``)."""
-        if len(cubes) <= 1:
-            return cubes
-        if len(cubes) > MAX_CUBES or len(cubes) ** 2 > CUBE_PAIRS:
-            index = _subset_index(cubes)
-            return frozenset(c for c in cubes if not _has_subset_in(c, index, ()))
-        order = sorted(cubes, key=len)
-        kept: list[frozenset] = []
-        for i, c in enumerate(order):
-            # c is redundant if it implies a kept cube or a later cube that is not implied back
-            if any(self._cube_implies(c, d) for d in kept):
-                continue
-            if any(self._cube_implies(c, d) and not self._cube_implies(d, c) for d in order[i + 1 :]):
-                continue
-            kept.append(c)
-        return frozenset(kept)
-
-    def _with_subset_in(self, cands, cubes: frozenset, excluded) -> set:
-        """The cubes of ``cands`` that have a proper subset in ``cubes`` (not in ``excluded``)."""
-        if len(cands) <= 4 or len(cubes) <= 64:  # compare directly (in C): no index is worth building
-            pool = cubes - excluded if excluded else cubes
-            return {c for c in cands if any(map(c.__gt__, pool))}
-        index = self._subset_index(cubes)
-        return {c for c in cands if _has_subset_in(c, index, excluded)}
-
-    def _subset_index(self, cubes: frozenset) -> dict:
-        index = self._sub_index.get(cubes)
-        if index is None:
-            index = self._sub_index[cubes] = _subset_index(cubes)
-        return index
-
-    def _cube_implies(self, c: frozenset, d: frozenset) -> bool:
-        """Sound test that cube ``c`` implies cube ``d``: each term of ``d`` is implied by one of ``c``."""
-        if d <= c:
-            return True
-        key = (c, d)
-        r = self._cube_imp.get(key)
-        if r is None:
-            r = self._cube_imp[key] = self._cube_implies_terms(c, d)
-        return r
-
-    def _cube_implies_terms(self, c: frozenset, d: frozenset) -> bool:
-        implies, known = self.implies, self._implies
-        only_c = c - d
-        for y in d - c:
-            yid, implier_ops = y.id, _IMPLIERS[y.op]
-            for x in only_c:
-                if x.op not in implier_ops:
-                    continue
-                r = known.get(x.id << 32 | yid)
-                if r is None:
-                    r = implies(x, y)
-                if r:
-                    break
-            else:
-                return False
-        return True
-
-    def show_state(self, st: State) -> str:
-        return _Shower(self.atoms).state(st)
-
     # ---------------------------------------------------------------------------------- implication
     def implies(self, p: Term, q: Term) -> bool:
         """Sound (incomplete) test that ``p`` implies ``q`` at every position, the end included."""
@@ -656,34 +327,12 @@ class Terms:
         return _Shower(self.atoms).term(t)
 
 
-class StateLabels:
-    """The labels of some states, rendered when called (a DFA renders them on first use)."""
-
-    def __init__(self, atoms: Sequence[str], states: Sequence[State]):
-        self.atoms, self.states = tuple(atoms), list(states)
-
-    def __call__(self) -> list[str]:
-        shower = _Shower(self.atoms)
-        return [shower.state(st) for st in self.states]
-
-
 class _Shower:
     """Renders terms over some atoms, memoized per term (terms are shared DAGs)."""
 
     def __init__(self, atoms: Sequence[str]):
         self.atoms = atoms
         self._memo: dict[Term, str] = {}
-
-    def state(self, st: State) -> str:
-        if not st.cubes:
-            return "false"
-        parts = []
-        for cube in sorted(st.cubes, key=lambda c: sorted(t.id for t in c)):
-            atoms = [self.term(t) for t in sorted(cube, key=_by_id)]
-            parts.append(" & ".join(atoms) if atoms else "true")
-        if len(parts) == 1:
-            return parts[0]
-        return " | ".join(f"({p})" if " & " in p else p for p in parts)
 
     def term(self, t: Term) -> str:
         r = self._memo.get(t)
@@ -759,22 +408,6 @@ def _may_imply_table() -> frozenset[tuple[int, int]]:
 
 
 _MAY_IMPLY = _may_imply_table()
-
-
-@functools.cache
-def _may_relate(ops_a: frozenset[int], ops_b: frozenset[int]) -> bool:
-    """Whether a term with an op in one set may imply a term with an op in the other, either way."""
-    return any((p, q) in _MAY_IMPLY or (q, p) in _MAY_IMPLY for p in ops_a for q in ops_b)
-
-
-# for each op of q, the ops of p that may imply it
-_IMPLIERS = {q: tuple(p for p in range(RSTAR + 1) if (p, q) in _MAY_IMPLY) for q in range(RSTAR + 1)}
-
-
-@functools.cache
-def _implier_pairs(ops: frozenset[int]) -> tuple[tuple[int, int], ...]:
-    """The (op of q, op of p) pairs among ``ops`` for which a p may imply a q."""
-    return tuple((q, p) for q in sorted(ops) for p in _IMPLIERS[q] if p in ops)
 
 
 def _by_id(t: Term) -> int:

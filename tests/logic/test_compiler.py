@@ -256,30 +256,10 @@ def test_atoms_fix_the_alphabet_and_bit_order():
 def test_state_labels_name_the_obligations():
     dfa = compile_dfa("F(a & F b)")
     assert dfa.labels == ("F((a & F(b)))", "F(b)", "true")
+    assert compile_dfa("G(a -> F b)").labels == ("G((!a | F(b)))", "F(b) & G((!a | F(b)))")
     assert str(dfa.formula) == "F(a & F b)" and dfa.compile_seconds > 0
 
 
 def test_compile_accepts_a_parsed_formula():
     f = parse("G(a -> F b)")
     assert compile_dfa(f).transitions == compile_dfa("G(a -> F b)").transitions
-
-
-def test_superset_absorption_of_large_cube_sets_matches_brute_force():
-    """The indexed and the direct superset tests of big cube unions drop exactly the strict supersets."""
-    from rbplatform.logic.terms import Terms
-
-    terms = Terms([f"p{i}" for i in range(8)])
-    lits = [terms.lit(i, True) for i in range(8)]
-    rng = random.Random(7)
-    for trial in range(60):
-        xs = frozenset(frozenset(rng.sample(lits, rng.randint(1, 5))) for _ in range(rng.randint(1, 120)))
-        ys = frozenset(frozenset(rng.sample(lits, rng.randint(1, 5))) for _ in range(rng.randint(40, 120)))
-        excluded = set(rng.sample(sorted(xs, key=lambda c: sorted(t.id for t in c)), min(3, len(xs))))
-        for cands, family, skip in ((xs - ys, ys, set()), (ys - xs, xs, excluded)):
-            expected = {c for c in cands if any(d < c and d not in skip for d in family)}
-            assert terms._with_subset_in(cands, family, skip) == expected, trial
-        union = xs | ys
-        kept = terms._absorb(union) if len(union) > 8 else union
-        if len(union) > 8:
-            assert kept == frozenset(c for c in union if not any(d < c for d in union))
-    assert compile_dfa("G(a -> F b)").labels == ("G((!a | F(b)))", "F(b) & G((!a | F(b)))")

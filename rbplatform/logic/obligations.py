@@ -1,0 +1,335 @@
+"""The compiler's states: reduced ordered BDDs over temporal obligations, simplified by known implications.
+
+A state is a Boolean function of *obligation variables*. A variable stands for one non-Boolean term
+(``F φ``, ``X φ``, ``φ U ψ``, a literal, ``end``, a modality, ...) and its negation: the term ``t`` is the
+variable true, its NNF dual ``neg(t)`` the variable false. The Boolean structure of a term (its ``&`` and
+``|``) becomes BDD structure, so two states that are propositionally equivalent over their obligations are
+the same node — ``F a | G !a`` is ``true``, ``(p & q) | (p & !q)`` is ``p``.
+
+On top of that, :meth:`Obligations.simplify` uses the sound implication test of :meth:`Terms.implies`
+(valid at every position, the end included): below a node testing ``t``, a variable ``u`` that ``t`` (or
+``!t``) decides is fixed, and a node whose branches agree under those facts is dropped. So ``F b |
+F(a & F b)`` is ``F b`` and ``a U (b U c) | (b U c)`` is ``a U (b U c)`` — what keeps nested
+eventualities and until chains linear. Every state is equivalent at every position to the formula it was
+built from; the state space is finite because the variables come from the formula's finite closure.
+"""
+
+from __future__ import annotations
+
+from .terms import _MAY_IMPLY, AND, FF, MARKF, MARKT, OR, TT, Term, Terms, _by_id, _Shower
+
+NO_VAR = 1 << 30  # the "variable" of the two terminals: below every variable
+FALSE, TRUE = 0, 1
+
+
+class State:
+    """One state: a BDD node (``node``, also its ``id``), with its truth at the end position."""
+
+    __slots__ = ("end", "id", "node")
+
+    def __init__(self, node: int, end: bool):
+        self.node = self.id = node
+        self.end = end
+
+    def __repr__(self) -> str:
+        return f"State({self.node})"
+
+
+class Obligations:
+    """The BDD of one compilation: variables, unique table, ``&``/``|``, simplification, states."""
+
+    def __init__(self, terms: Terms):
+        self.terms = terms
+        self.pos: list[Term] = []  # the term of each variable set true
+        self.neg: list[Term] = []  # ... and set false
+        self._var_of: dict[Term, tuple[int, bool]] = {}
+        self.var: list[int] = [NO_VAR, NO_VAR]
+        self.lo: list[int] = [FALSE, TRUE]
+        self.hi: list[int] = [FALSE, TRUE]
+        self.at_end: list[bool] = [False, True]  # each node's truth at the end position
+        self._unique: dict[tuple[int, int, int], int] = {}
+        self._and: dict[int, int] = {}
+        self._or: dict[int, int] = {}
+        self._of_term: dict[Term, int] = {}
+        self._simple: dict[int, int] = {FALSE: FALSE, TRUE: TRUE}
+        self._support: dict[int, frozenset[int]] = {FALSE: frozenset(), TRUE: frozenset()}
+        self._relation: dict[int, tuple[int, int]] = {}
+        self._restrict: dict[tuple, dict[int, int]] = {}
+        self._states: dict[int, State] = {}
+        self._state_and: dict[int, State] = {}
+        self._state_or: dict[int, State] = {}
+        self.false_state = self.state(FALSE)
+        self.true_state = self.state(TRUE)
+
+    # ------------------------------------------------------------------------------------ nodes
+    def variable(self, t: Term) -> tuple[int, bool]:
+        """The variable of a non-Boolean term and the polarity that means ``t``."""
+        r = self._var_of.get(t)
+        if r is None:
+            n = _negation(self.terms, t)
+            v = len(self.pos)
+            self.pos.append(t)
+            self.neg.append(n)
+            r = self._var_of[t] = (v, True)
+            self._var_of[n] = (v, False)
+        return r
+
+    def mk(self, v: int, lo: int, hi: int) -> int:
+        if lo == hi:
+            return lo
+        key = (v, lo, hi)
+        n = self._unique.get(key)
+        if n is None:
+            n = self._unique[key] = len(self.var)
+            self.var.append(v)
+            self.lo.append(lo)
+            self.hi.append(hi)
+            self.at_end.append(self.at_end[hi] if self.pos[v].end else self.at_end[lo])
+        return n
+
+    def of_term(self, t: Term) -> int:
+        """The node of a term: its ``&``/``|`` structure as BDD structure over obligation variables."""
+        r = self._of_term.get(t)
+        if r is not None:
+            return r
+        op = t.op
+        if op == TT:
+            r = TRUE
+        elif op == FF:
+            r = FALSE
+        elif op == AND:
+            r = TRUE
+            for c in t.a:
+                r = self.conj(r, self.of_term(c))
+        elif op == OR:
+            r = FALSE
+            for c in t.a:
+                r = self.disj(r, self.of_term(c))
+        else:
+            v, positive = self.variable(t)
+            r = self.mk(v, FALSE, TRUE) if positive else self.mk(v, TRUE, FALSE)
+        self._of_term[t] = r
+        return r
+
+    def conj(self, a: int, b: int) -> int:
+        if a == b or b == TRUE:
+            return a
+        if a == TRUE:
+            return b
+        if a == FALSE or b == FALSE:
+            return FALSE
+        if a > b:
+            a, b = b, a
+        key = a << 32 | b
+        r = self._and.get(key)
+        if r is None:
+            var, lo, hi = self.var, self.lo, self.hi
+            va, vb = var[a], var[b]
+            if va == vb:
+                r = self.mk(va, self.conj(lo[a], lo[b]), self.conj(hi[a], hi[b]))
+            elif va < vb:
+                r = self.mk(va, self.conj(lo[a], b), self.conj(hi[a], b))
+            else:
+                r = self.mk(vb, self.conj(a, lo[b]), self.conj(a, hi[b]))
+            self._and[key] = r
+        return r
+
+    def disj(self, a: int, b: int) -> int:
+        if a == b or b == FALSE:
+            return a
+        if a == FALSE:
+            return b
+        if a == TRUE or b == TRUE:
+            return TRUE
+        if a > b:
+            a, b = b, a
+        key = a << 32 | b
+        r = self._or.get(key)
+        if r is None:
+            var, lo, hi = self.var, self.lo, self.hi
+            va, vb = var[a], var[b]
+            if va == vb:
+                r = self.mk(va, self.disj(lo[a], lo[b]), self.disj(hi[a], hi[b]))
+            elif va < vb:
+                r = self.mk(va, self.disj(lo[a], b), self.disj(hi[a], b))
+            else:
+                r = self.mk(vb, self.disj(a, lo[b]), self.disj(a, hi[b]))
+            self._or[key] = r
+        return r
+
+    # ----------------------------------------------------------------------------- simplification
+    def simplify(self, n: int) -> int:
+        """An equivalent node with variables fixed where an ancestor's value implies them.
+
+        At a node testing ``v`` with (simplified) children ``lo``, ``hi``: ``ctx1``/``ctx0`` are the
+        values that ``v`` true/false forces on the variables below (by :meth:`Terms.implies`). The node
+        is ``lo`` if ``hi`` and ``lo`` agree given ``ctx1``, ``hi`` if they agree given ``ctx0``, and
+        otherwise tests ``v`` over ``lo`` restricted by ``ctx0`` and ``hi`` restricted by ``ctx1``.
+        """
+        r = self._simple.get(n)
+        if r is not None:
+            return r
+        v = self.var[n]
+        lo, hi = self.simplify(self.lo[n]), self.simplify(self.hi[n])
+        ctx1, ctx0 = self._contexts(v, self._supp(lo) | self._supp(hi))
+        lo1 = self._restricted(lo, ctx1)
+        hi1 = self._restricted(hi, ctx1)
+        if lo1 == hi1:
+            r = lo
+        else:
+            lo0 = self._restricted(lo, ctx0)
+            hi0 = self._restricted(hi, ctx0)
+            r = hi if lo0 == hi0 else self.mk(v, lo0, hi1)
+        self._simple[n] = r
+        self._simple.setdefault(r, r)
+        return r
+
+    def _supp(self, n: int) -> frozenset[int]:
+        s = self._support.get(n)
+        if s is None:
+            s = self._support[n] = self._supp(self.lo[n]) | self._supp(self.hi[n]) | {self.var[n]}
+        return s
+
+    def _contexts(self, v: int, below: frozenset[int]) -> tuple[tuple, tuple]:
+        """The (variable, value) pairs forced on ``below`` by ``v`` true, and by ``v`` false (sorted)."""
+        ctx1, ctx0 = [], []
+        rel = self._relation
+        for u in below:
+            key = v << 32 | u
+            r = rel.get(key)
+            if r is None:
+                r = rel[key] = self._relate(v, u)
+            if r[0] >= 0:
+                ctx1.append((u, r[0]))
+            if r[1] >= 0:
+                ctx0.append((u, r[1]))
+        return tuple(sorted(ctx1)), tuple(sorted(ctx0))
+
+    def _relate(self, v: int, u: int) -> tuple[int, int]:
+        """The value ``u`` must take when ``v`` is true, and when ``v`` is false (-1: not known)."""
+        p, np_, q, nq = self.pos[v], self.neg[v], self.pos[u], self.neg[u]
+        imp = self._implies
+        when1 = 1 if imp(p, q) or imp(nq, np_) else 0 if imp(p, nq) or imp(q, np_) else -1
+        when0 = 1 if imp(np_, q) or imp(nq, p) else 0 if imp(np_, nq) or imp(q, p) else -1
+        return when1, when0
+
+    def _implies(self, p: Term, q: Term) -> bool:
+        return (p.op, q.op) in _MAY_IMPLY and self.terms.implies(p, q)
+
+    def _restricted(self, n: int, ctx: tuple) -> int:
+        """``n`` with the variables of ``ctx`` fixed (a cofactor)."""
+        if not ctx or n <= TRUE:
+            return n
+        memo = self._restrict.get(ctx)
+        if memo is None:
+            memo = self._restrict[ctx] = {}
+        return self._restrict_in(n, dict(ctx), ctx[-1][0], memo)
+
+    def _restrict_in(self, n: int, fixed: dict[int, int], last: int, memo: dict[int, int]) -> int:
+        v = self.var[n]
+        if v > last:  # the terminals too
+            return n
+        r = memo.get(n)
+        if r is None:
+            b = fixed.get(v)
+            if b is None:
+                r = self.mk(
+                    v,
+                    self._restrict_in(self.lo[n], fixed, last, memo),
+                    self._restrict_in(self.hi[n], fixed, last, memo),
+                )
+            else:
+                r = self._restrict_in(self.hi[n] if b else self.lo[n], fixed, last, memo)
+            memo[n] = r
+        return r
+
+    # ----------------------------------------------------------------------------------- states
+    def state(self, n: int) -> State:
+        """The state of a node (simplified first)."""
+        n = self.simplify(n)
+        st = self._states.get(n)
+        if st is None:
+            st = self._states[n] = State(n, self.at_end[n])
+        return st
+
+    def state_of(self, t: Term) -> State:
+        return self.state(self.of_term(t))
+
+    def state_and(self, x: State, y: State) -> State:
+        a, b = x.node, y.node
+        if a > b:
+            a, b = b, a
+        key = a << 32 | b
+        st = self._state_and.get(key)
+        if st is None:
+            st = self._state_and[key] = self.state(self.conj(a, b))
+        return st
+
+    def state_or(self, x: State, y: State) -> State:
+        a, b = x.node, y.node
+        if a > b:
+            a, b = b, a
+        key = a << 32 | b
+        st = self._state_or.get(key)
+        if st is None:
+            st = self._state_or[key] = self.state(self.disj(a, b))
+        return st
+
+
+def _negation(terms: Terms, t: Term) -> Term:
+    """The dual of a term; loop marks (never the top of a state's term) dualize like their bodies."""
+    if t.op in (MARKF, MARKT):
+        return terms.mark(MARKT if t.op == MARKF else MARKF, _negation(terms, t.a))
+    return terms.neg(t)
+
+
+class StateLabels:
+    """The labels of some states, rendered when called (a DFA renders them on first use).
+
+    Holds only the sub-diagrams of those states (not the construction's tables)."""
+
+    def __init__(self, atoms, nodes: dict[int, tuple[Term, Term, int, int]], roots: list[int]):
+        self.atoms, self.nodes, self.roots = tuple(atoms), nodes, roots
+
+    def __call__(self) -> list[str]:
+        shower = _Shower(self.atoms)
+        return [self._show(shower, root) for root in self.roots]
+
+    def _show(self, shower: _Shower, root: int) -> str:
+        if root == FALSE:
+            return "false"
+        cubes: list[list[Term]] = []
+        path: list[Term] = []
+        nodes = self.nodes
+
+        def walk(n: int) -> None:
+            if n == TRUE:
+                cubes.append(sorted(path, key=_by_id))
+            elif n != FALSE:
+                neg, pos, lo, hi = nodes[n]
+                path.append(neg)
+                walk(lo)
+                path[-1] = pos
+                walk(hi)
+                path.pop()
+
+        walk(root)
+        cubes.sort(key=lambda c: [t.id for t in c])
+        parts = [" & ".join(shower.term(t) for t in c) if c else "true" for c in cubes]
+        if len(parts) == 1:
+            return parts[0]
+        return " | ".join(f"({p})" if " & " in p else p for p in parts)
+
+
+def state_labels(ob: Obligations, states: list[State]) -> StateLabels:
+    """Labels of ``states`` that keep only their own sub-diagrams alive."""
+    nodes: dict[int, tuple[Term, Term, int, int]] = {}
+    stack = [st.node for st in states]
+    while stack:
+        n = stack.pop()
+        if n > TRUE and n not in nodes:
+            v, lo, hi = ob.var[n], ob.lo[n], ob.hi[n]
+            nodes[n] = (ob.neg[v], ob.pos[v], lo, hi)
+            stack.append(lo)
+            stack.append(hi)
+    return StateLabels(ob.terms.atoms, nodes, [st.node for st in states])
