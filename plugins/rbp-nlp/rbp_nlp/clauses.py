@@ -197,6 +197,14 @@ class Segmenter:
             c = clauses[p]
             w = parse.words[p]
             head = parse.words[w.head] if w.head else None
+            while (
+                head is not None
+                and head.id not in clauses
+                and head.lem in TRANSPARENT
+                and head.rel in ("xcomp", "ccomp")
+                and head.head
+            ):
+                head = parse.words[head.head]  # "make sure to go": through the adjective to its verb
             if (
                 head is not None
                 and head.id in clauses
@@ -323,7 +331,7 @@ class Segmenter:
             elif k.rel == "conj" and k.upos in ("NOUN", "PROPN", "ADJ") and items:
                 # "through either the yellow or the green room": the second conjunct hung off the verb
                 prev = max(items, key=lambda t: t[0])[1]
-                if any(x.lem in SEQUENCE_ADVERBS for x in parse.children(k.id)):
+                if self._sequenced(parse, k):
                     # "enter the blue room and then the green room": the verb is understood again
                     phrases, conn = self._noun_phrases(parse, k, preds, items, prev.role)
                     items.append((k.id, Argument(prev.role, phrases, conn, prev.preposition)))
@@ -367,6 +375,34 @@ class Segmenter:
         prep = "_".join(words)
         return {"in_front_of": "in_front_of", "out_of": "out_of", "next_to": "next_to"}.get(prep, prep)
 
+    @staticmethod
+    def _sequenced(parse: Parse, conjunct: Word) -> bool:
+        """Whether a sequence adverb comes before a conjunct in its phrase ("and then green room", wherever
+        the parser attached "then")."""
+        return any(
+            parse.words[i].lem in SEQUENCE_ADVERBS for i in parse.subtree(conjunct.id) if i < conjunct.id
+        )
+
+    @staticmethod
+    def _preposition_before(parse: Parse, conjunct: Word) -> str:
+        """The preposition right before a conjunct's words when the parser hung it elsewhere ("through the
+        green and to the blue", with "to" attached to "green")."""
+        first = min(i for i in parse.subtree(conjunct.id) if parse.words[i].rel not in ("cc", "punct"))
+        i = first - 1
+        while i > 0 and parse.words[i].upos == "DET":
+            i -= 1
+        w = parse.words[i] if i > 0 else None
+        if (
+            w is not None
+            and w.upos == "ADP"
+            and w.rel == "case"
+            and w.head != conjunct.id
+            and i > 1
+            and parse.words[i - 1].upos == "CCONJ"
+        ):
+            return w.lem
+        return ""
+
     def _noun_phrases(self, parse: Parse, w: Word, preds: set[int], items: list, role: str):
         """The phrases of a (possibly coordinated) noun phrase; nested prepositional phrases become their own
         arguments ("through the blue room to the green room" -> two arguments)."""
@@ -375,8 +411,8 @@ class Segmenter:
         for c in parse.children(w.id, "conj"):
             if c.id in preds or c.upos not in NOMINAL:
                 continue
-            own = self._preposition(parse, c)
-            if any(x.lem in SEQUENCE_ADVERBS for x in parse.children(c.id)):
+            own = self._preposition(parse, c) or self._preposition_before(parse, c)
+            if self._sequenced(parse, c):
                 phrases, conn = self._noun_phrases(parse, c, preds, items, role)
                 items.append((c.id, Argument(role, phrases, conn, own or head_prep)))
             elif own and own != head_prep:
@@ -466,6 +502,9 @@ class Segmenter:
                 ids.append(k.id)
             elif k.lem in NP_NEGATIONS and k.rel in ("det", "advmod", "amod", "compound", "cc"):
                 np.negated = True
+                ids.append(k.id)
+            elif k.rel == "det" and k.lem in ("that", "this") and k.id < w.id:
+                np.anaphoric = True  # "continue through that room"
                 ids.append(k.id)
             elif k.rel == "det" and k.lem in ("any", "every", "each", "all"):
                 np.quantifier = k.lem

@@ -81,6 +81,7 @@ class NounPhrase:
     location: str | None = None  # BabyAI: left/right/front/behind
     negated: bool = False  # "the room that is not yellow", "non-red cubes"
     pronoun: bool = False
+    anaphoric: bool = False  # "that room", "this room": a phrase mentioned before, if there is one
     quantifier: str | None = None  # "any room": no particular one
     next_to: NounPhrase | None = None  # "the box next to the key"
     extra: list[str] = field(default_factory=list)  # words kept for plain-domain matching ("with chair")

@@ -118,26 +118,52 @@ class Interpreter:
 
     # ---- grounding --------------------------------------------------------------------------------------
     def _resolve(self, np: NounPhrase, prefer_theme: bool = False) -> NounPhrase:
+        if np.anaphoric and np.head and not np.modifiers:
+            same = [r for r in self._before(np) if r.head == np.head and r is not np]
+            if same:  # "enter the room that is not green and continue through that room"
+                self.notes.append(f"{np.text!r} -> {same[-1].text!r} (mentioned before)")
+                return same[-1]
         if np.pronoun:
-            if not self.referents:
+            before = self._before(np)
+            if not before:
                 raise GroundingError(f"{np.text!r} refers to nothing mentioned before it", np.word_ids)
             themes = [
-                r
-                for r in self.referents
-                if id(r) in self.themes or (not self.objects and self._movable_words(r))
+                r for r in before if id(r) in self.themes or (not self.objects and self._movable_words(r))
             ]
-            places = [r for r in self.referents if id(r) in self.places]
+            places = [r for r in before if id(r) in self.places]
             if np.text.lower() == "there" and places:
                 ref = places[-1]  # "there": the last place gone to
             else:
-                ref = themes[-1] if prefer_theme and themes else self.referents[-1]
+                ref = themes[-1] if prefer_theme and themes else before[-1]
             self.notes.append(f"pronoun {np.text!r} -> {ref.text!r}")
             return ref
         if np.next_to is not None:
             np.next_to = self._resolve(np.next_to)
-        if np.head or np.modifiers:
-            self.referents.append(np)
+        self._mention(np)
         return np
+
+    def _mention(self, np: NounPhrase) -> None:
+        if (np.head or np.modifiers) and not np.pronoun and all(r is not np for r in self.referents):
+            self.referents.append(np)
+
+    def _before(self, np: NounPhrase) -> list[NounPhrase]:
+        """The referents mentioned before a phrase in the text (all of them when it has no position)."""
+        if not np.word_ids:
+            return list(self.referents)
+        start = min(np.word_ids)
+        return [r for r in self.referents if not r.word_ids or max(r.word_ids) < start]
+
+    def _mention_before_pronouns(self, c: Clause) -> None:
+        """Phrases of a clause before its pronoun are its antecedents, whatever order the frame grounds the
+        clause's arguments in ("go towards the blue room and up through it")."""
+        phrases = sorted(
+            (np for a in c.arguments for np in a.phrases if np.word_ids), key=lambda np: max(np.word_ids)
+        )
+        if any(np.pronoun for np in phrases):
+            for np in phrases:
+                if np.pronoun:
+                    break
+                self._mention(np)
 
     def _template(self, predicate: str) -> str:
         want = TEMPLATES[predicate]
@@ -189,6 +215,8 @@ class Interpreter:
         """The propositional condition an argument names, and the conditions it names negatively."""
         positives, negatives = [], []
         for np in arg.phrases:
+            if not self.objects:
+                np = self._resolve(np)  # "through that room", "through it": the antecedent, negation and all
             if not self.objects and np.quantifier == "any" and not np.negated and not np.modifiers:
                 self.notes.append(f"{np.text!r}: any one, no particular proposition")
                 continue
@@ -212,6 +240,7 @@ class Interpreter:
 
     # ---- clause meanings --------------------------------------------------------------------------------
     def clause_meaning(self, c: Clause) -> Meaning:
+        self._mention_before_pronouns(c)
         if c.complement is not None and (
             not c.senses
             or c.lemma in ("make", "try", "keep", "continue", "avoid")
@@ -252,9 +281,31 @@ class Interpreter:
             movable = theme is not None and any(np.pronoun or self._movable_words(np) for np in theme.phrases)
             if theme is not None and movable and has_dest and set(concepts) & {"go", "get", "carry", "put"}:
                 return "carry"
-            if theme is not None and not movable and set(concepts) & {"get", "carry"} and not has_dest:
+            place = theme is not None and any(self._names_place(np) for np in theme.phrases)
+            if (
+                theme is not None
+                and not movable
+                and set(concepts) & {"get", "carry"}
+                and (not has_dest or place)
+            ):
                 theme.role = "Trajectory" if c.subordinator is None else "Destination"
-                return "go"  # "do not take the blue room", "use the red room": a way through
+                return "go"  # "do not take the blue room", "take the red room into the green room": a way
+            if (
+                theme is not None
+                and not place
+                and has_dest
+                and set(concepts) & {"carry", "put"}
+                and self._moved_object(theme.phrases[0])
+            ):
+                return "carry"  # "push the box into the green room": the domain's one movable thing
+            along = [
+                a
+                for a in c.arguments
+                if a.preposition == "with" and any(self._movable_words(np) for np in a.phrases)
+            ]
+            if along and has_dest and "go" in concepts:
+                along[0].role = "Theme"  # "move with the object to the green room": taking it along
+                return "carry"
         if not concepts:
             if c.lemma in ("stop", "end", "finish", "arrive", "wait", "turn", "land", "start"):
                 return "go"
@@ -356,6 +407,28 @@ class Interpreter:
             return movable
         return None
 
+    def _names_place(self, np: NounPhrase) -> bool:
+        """Plain domains: a phrase whose head is a word of the domain's names ("the red room"), or a colour
+        alone ("red"); a noun only similar to one ("box" ~ "room") is not enough."""
+        if self.objects or np.pronoun:
+            return False
+        if not np.head:
+            return any(self.lexicon.is_colour(m) for m in np.modifiers)
+        return np.head in self.grounder.distinguishing  # type: ignore[union-attr]
+
+    def _moved_object(self, np: NounPhrase) -> list[str] | None:
+        """Plain domains with one movable kind of thing: the theme of a caused motion ("push the box into the
+        green room") that names no place of the domain is that thing, whatever the speaker calls it."""
+        movable = self.grounder.movable_objects()  # type: ignore[union-attr]
+        if self.objects or len(movable) != 1 or np.pronoun or not np.head:
+            return None
+        if np.head in GENERIC_HEADS or self._names_place(np):
+            return None
+        if not self.lexicon.is_noun(np.head):
+            return None
+        self.notes.append(f"{np.text!r} is moved: the domain's one movable object, {movable[0]!r}")
+        return movable
+
     def _state_of(self, arg: Argument, predicate: str) -> str | None:
         if not self.objects:
             return None
@@ -400,6 +473,10 @@ class Interpreter:
         if self._is_way(dests):
             dests = [a for a in dests if not self._is_way([a])]
         if not self.objects:
+            for a in c.arguments:  # "go under the object and move it": the object is what "it" refers to
+                for p in a.phrases:
+                    if not p.pronoun and self._movable_words(p):
+                        self._mention(p)
             # "go to the chair", "find the chair": approaching a movable object is no proposition of its own
             for group in (paths, dests):
                 for a in list(group):
@@ -527,13 +604,29 @@ class Interpreter:
                 raise SemanticError(
                     f"{c.verb.text!r}: this domain has no proposition for dropping", [c.verb.id]
                 )
+            theme_np = self._resolve(theme.phrases[0], prefer_theme=True)
+            if self._movable_words(theme_np):
+                # "push the chair over", "push the chair across the red room": moving it nowhere in particular
+                # names no proposition of its own; the places it goes through are reached
+                self.notes.append(f"{theme_np.text!r} is moved, to no place: no proposition of its own")
+                steps = [
+                    Reach(self.condition(a)[0])
+                    for a in c.arguments
+                    if a is not theme and a.role == "Trajectory" and self.relevant(a)
+                ]
+                task: Task = steps[0] if steps else Nothing()
+                for s in steps[1:]:
+                    task = Seq(task, s)
+                return Meaning("achieve", task, None, [], c)
             cond, _ = self.condition(theme)
             return Meaning("achieve", Reach(cond), cond, [], c)
         # caused motion in a plain domain: the destination with the theme in it ("blue room with chair")
         theme_np = self._resolve(theme.phrases[0], prefer_theme=True)
-        words = self._movable_words(theme_np) or [
-            w for w in theme_np.words() if not self.lexicon.is_colour(w)
-        ]
+        words = (
+            self._movable_words(theme_np)
+            or self._moved_object(theme_np)
+            or [w for w in theme_np.words() if not self.lexicon.is_colour(w)]
+        )
         # where the theme is ("the chair in the red room", "from the red room") comes first
         before = [
             a

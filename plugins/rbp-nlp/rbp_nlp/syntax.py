@@ -20,6 +20,8 @@ _CONTRACTIONS = [
     (re.compile(r"\b(\w+) n't\b", re.I), r"\1n't"),
     (re.compile(r"\bcan ?not\b", re.I), "can not"),
     (re.compile(r"\bgoto\b", re.I), "go to"),
+    # a word typed twice ("the pink room room", "the red or or blue rooms")
+    (re.compile(r"\b([a-z]+)(?: \1\b)+", re.I), r"\1"),
 ]
 
 
@@ -222,10 +224,12 @@ def constrain_tags(doc: Any, nouns: set[str], lexicon: Any) -> None:
             elif (
                 lexicon.is_colour(low)
                 and w.upos in ("VERB", "NOUN", "PROPN")
-                and i + 1 < len(sentence.words)
-                and sentence.words[i + 1].text.lower() in nouns
+                and (
+                    (i + 1 < len(sentence.words) and sentence.words[i + 1].text.lower() in nouns)
+                    or (i > 0 and sentence.words[i - 1].upos in ("ADP", "DET"))
+                )
             ):
-                w.upos, w.xpos, w.feats, w.lemma = "ADJ", "JJ", "Degree=Pos", low  # "pink room"
+                w.upos, w.xpos, w.feats, w.lemma = "ADJ", "JJ", "Degree=Pos", low  # "pink room", "to yellow"
             elif (
                 (previous in nouns or previous in AGENT_NOUNS or not lexicon.is_noun(low))
                 and w.upos in ("NOUN", "ADJ", "PROPN")
