@@ -589,10 +589,16 @@ def _minimize_dense(bdd: MTBDD, states: list[State], roots: list[int], atoms, ob
     block = np.asarray([1 if st.end else 0 for st in states], dtype=np.int64)
     count = len(np.unique(block))
     while True:
-        # the signature (own block, block of each successor) folded column by column into dense ids
-        key = block
+        # the signature (own block, block of each successor) as one int64 per state, packed in base
+        # `count` and renumbered densely whenever the next column would overflow
+        key, span = block, count
         for j in range(width):
-            _, key = np.unique(key * count + block[table[:, j]], return_inverse=True)
+            if span * count >= 1 << 62:
+                _, key = np.unique(key, return_inverse=True)
+                span = int(key.max()) + 1
+            key = key.reshape(-1) * count + block[table[:, j]]
+            span *= count
+        _, key = np.unique(key, return_inverse=True)
         block = key.reshape(-1)
         new_count = int(block.max()) + 1
         if new_count == count:

@@ -47,13 +47,18 @@ class Obligations:
         self.lo: list[int] = [FALSE, TRUE]
         self.hi: list[int] = [FALSE, TRUE]
         self.at_end: list[bool] = [False, True]  # each node's truth at the end position
+        self.support: list[int] = [0, 0]  # each node's variables, a bit mask
         self._unique: dict[tuple[int, int, int], int] = {}
         self._and: dict[int, int] = {}
         self._or: dict[int, int] = {}
         self._of_term: dict[Term, int] = {}
         self._simple: dict[int, int] = {FALSE: FALSE, TRUE: TRUE}
-        self._support: dict[int, frozenset[int]] = {FALSE: frozenset(), TRUE: frozenset()}
-        self._relation: dict[int, tuple[int, int]] = {}
+        # bit masks over the variables: per variable v, those related to it (checked[v]); per v and value
+        # b, at index 2 * v + b, those known to be true (ones) / false (zeros) when v = b
+        self._checked: list[int] = []
+        self._related: list[int] = []  # per variable v: those u that v = 0 or v = 1 forces
+        self._ones: list[int] = []
+        self._zeros: list[int] = []
         self._restrict: dict[tuple, dict[int, int]] = {}
         self._states: dict[int, State] = {}
         self._state_and: dict[int, State] = {}
@@ -70,6 +75,10 @@ class Obligations:
             v = len(self.pos)
             self.pos.append(t)
             self.neg.append(n)
+            self._checked.append(0)
+            self._related.append(0)
+            self._ones += (0, 0)
+            self._zeros += (0, 0)
             r = self._var_of[t] = (v, True)
             self._var_of[n] = (v, False)
         return r
@@ -85,6 +94,7 @@ class Obligations:
             self.lo.append(lo)
             self.hi.append(hi)
             self.at_end.append(self.at_end[hi] if self.pos[v].end else self.at_end[lo])
+            self.support.append(self.support[lo] | self.support[hi] | 1 << v)
         return n
 
     def of_term(self, t: Term) -> int:
@@ -171,47 +181,78 @@ class Obligations:
             return r
         v = self.var[n]
         lo, hi = self.simplify(self.lo[n]), self.simplify(self.hi[n])
-        ctx1, ctx0 = self._contexts(v, self._supp(lo) | self._supp(hi))
-        lo1 = self._restricted(lo, ctx1)
-        hi1 = self._restricted(hi, ctx1)
-        if lo1 == hi1:
-            r = lo
+        below = self.support[lo] | self.support[hi]
+        if below & ~self._checked[v]:
+            self._relate_all(v, below)
+        if not below & self._related[v]:  # nothing below is forced by v: the common case
+            r = self.mk(v, lo, hi)
+            self._simple[n] = r
+            self._simple.setdefault(r, r)
+            return r
+        # a conjunction (lo false) is most often simplified by what v false forces, the rest by v true
+        first = 0 if lo == FALSE else 1
+        ctx = self._context(v, first, below)
+        lo_f, hi_f = self._restricted(lo, ctx), self._restricted(hi, ctx)
+        if lo_f == hi_f:  # v's value does not matter where it is `first`
+            r = lo if first else hi
         else:
-            lo0 = self._restricted(lo, ctx0)
-            hi0 = self._restricted(hi, ctx0)
-            r = hi if lo0 == hi0 else self.mk(v, lo0, hi1)
+            ctx = self._context(v, 1 - first, below)
+            lo_s, hi_s = self._restricted(lo, ctx), self._restricted(hi, ctx)
+            if lo_s == hi_s:
+                r = hi if first else lo
+            else:
+                r = self.mk(v, lo_s, hi_f) if first else self.mk(v, lo_f, hi_s)
         self._simple[n] = r
         self._simple.setdefault(r, r)
         return r
 
-    def _supp(self, n: int) -> frozenset[int]:
-        s = self._support.get(n)
-        if s is None:
-            s = self._support[n] = self._supp(self.lo[n]) | self._supp(self.hi[n]) | {self.var[n]}
-        return s
+    def _relate_all(self, v: int, below: int) -> None:
+        """Relate ``v`` to the variables of ``below`` (a mask) that it was not related to yet."""
+        new = below & ~self._checked[v]
+        self._checked[v] |= new
+        masks = [0, 0, 0, 0]  # ones and zeros under v = 0, then under v = 1
+        while new:
+            low = new & -new
+            new ^= low
+            w0, w1 = self._relate(v, low.bit_length() - 1)
+            if w0 >= 0:
+                masks[w0 ^ 1] |= low
+            if w1 >= 0:
+                masks[2 + (w1 ^ 1)] |= low
+        i = 2 * v
+        self._ones[i] |= masks[0]
+        self._zeros[i] |= masks[1]
+        self._ones[i + 1] |= masks[2]
+        self._zeros[i + 1] |= masks[3]
+        self._related[v] |= masks[0] | masks[1] | masks[2] | masks[3]
 
-    def _contexts(self, v: int, below: frozenset[int]) -> tuple[tuple, tuple]:
-        """The (variable, value) pairs forced on ``below`` by ``v`` true, and by ``v`` false (sorted)."""
-        ctx1, ctx0 = [], []
-        rel = self._relation
-        for u in below:
-            key = v << 32 | u
-            r = rel.get(key)
-            if r is None:
-                r = rel[key] = self._relate(v, u)
-            if r[0] >= 0:
-                ctx1.append((u, r[0]))
-            if r[1] >= 0:
-                ctx0.append((u, r[1]))
-        return tuple(sorted(ctx1)), tuple(sorted(ctx0))
+    def _context(self, v: int, b: int, below: int) -> tuple[tuple[int, int], ...]:
+        """The (variable, value) pairs that ``v = b`` forces on the variables ``below`` (a mask, all
+        related to ``v`` already), sorted."""
+        i = 2 * v + b
+        ones, zeros = below & self._ones[i], below & self._zeros[i]
+        if not ones and not zeros:
+            return ()
+        ctx = []
+        hits = ones | zeros
+        while hits:
+            low = hits & -hits
+            hits ^= low
+            ctx.append((low.bit_length() - 1, 1 if ones & low else 0))
+        return tuple(ctx)
 
     def _relate(self, v: int, u: int) -> tuple[int, int]:
-        """The value ``u`` must take when ``v`` is true, and when ``v`` is false (-1: not known)."""
-        p, np_, q, nq = self.pos[v], self.neg[v], self.pos[u], self.neg[u]
+        """The values ``u`` must take when ``v`` is false and when it is true (-1: not known), from
+        implications between the two in any polarity. When ``v -> u`` or ``u -> v`` holds (the common
+        facts) the other polarities are not tried."""
+        pv, nv, pu, nu = self.pos[v], self.neg[v], self.pos[u], self.neg[u]
         imp = self._implies
-        when1 = 1 if imp(p, q) or imp(nq, np_) else 0 if imp(p, nq) or imp(q, np_) else -1
-        when0 = 1 if imp(np_, q) or imp(nq, p) else 0 if imp(np_, nq) or imp(q, p) else -1
-        return when1, when0
+        down, up = imp(pv, pu), imp(pu, pv)
+        if down or up:
+            return (0 if up else -1), (1 if down else -1)
+        w1 = 0 if imp(pu, nv) else 1 if imp(nu, nv) else 0 if imp(pv, nu) else -1
+        w0 = 1 if imp(nv, pu) else 0 if imp(nv, nu) else 1 if imp(nu, pv) else -1
+        return w0, w1
 
     def _implies(self, p: Term, q: Term) -> bool:
         return (p.op, q.op) in _MAY_IMPLY and self.terms.implies(p, q)
