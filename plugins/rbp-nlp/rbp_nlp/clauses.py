@@ -373,6 +373,12 @@ class Segmenter:
             words.append(c.lem)
             words.extend(f.lem for f in parse.children(c.id, "fixed"))
         prep = "_".join(words)
+        if len(cases) > 1 and prep not in PREPOSITION_ROLES:
+            # stacked prepositions ("in from the red room", "over towards the blue room"): the last one,
+            # next to the noun, says how the phrase relates to the motion
+            last = "_".join([cases[-1].lem, *(f.lem for f in parse.children(cases[-1].id, "fixed"))])
+            if last in PREPOSITION_ROLES:
+                return last
         return {"in_front_of": "in_front_of", "out_of": "out_of", "next_to": "next_to"}.get(prep, prep)
 
     @staticmethod

@@ -306,6 +306,8 @@ class Interpreter:
             if along and has_dest and "go" in concepts:
                 along[0].role = "Theme"  # "move with the object to the green room": taking it along
                 return "carry"
+        if not has_obj and has_dest and "go" in concepts and "get" in concepts:
+            return "go"  # "get to the green room": arriving, not obtaining
         if not concepts:
             if c.lemma in ("stop", "end", "finish", "arrive", "wait", "turn", "land", "start"):
                 return "go"
@@ -621,6 +623,13 @@ class Interpreter:
             cond, _ = self.condition(theme)
             return Meaning("achieve", Reach(cond), cond, [], c)
         # caused motion in a plain domain: the destination with the theme in it ("blue room with chair")
+        if theme in dests:
+            # "locate the object, push to the green room": the object left out is the one handled before
+            handled = [r for r in self.referents if self._movable_words(r)]
+            if not handled:
+                raise SemanticError(f"{c.verb.text!r}: {c.verb.text} what?", [c.verb.id])
+            self.notes.append(f"{c.verb.text!r} has no object: {handled[-1].text!r}, handled before")
+            theme = Argument("Theme", [handled[-1]])
         theme_np = self._resolve(theme.phrases[0], prefer_theme=True)
         words = (
             self._movable_words(theme_np)
@@ -881,8 +890,13 @@ class Interpreter:
                     g = f"G({m.condition})" if m.kind == "maintain" else f"G({neg(m.condition)})"
                     return Meaning("achieve", other.task, other.condition, [*guards, g], main.clause)
             for first, second in ((main, sub), (sub, main)):
-                if first.clause and first.clause.roles("Trajectory") and second.task is not None:
-                    # "go through the blue room while moving to the green room": the way, then the goal
+                way = first.clause and (
+                    first.clause.roles("Trajectory")
+                    or (first.clause.complement and first.clause.complement.roles("Trajectory"))
+                )
+                if way and second.task is not None:
+                    # "go through the blue room while moving to the green room", "... while being sure to
+                    # pass through the blue room": the way, then the goal
                     return Meaning(
                         "achieve",
                         Seq(first.task or Nothing(), second.task),
