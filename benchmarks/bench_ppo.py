@@ -45,11 +45,12 @@ def compose(overrides: list[str]) -> dict:
 
 
 # -- ours ---------------------------------------------------------------------------------------------
-def ours_fps(env_id: str, updates: int, seed: int, workers: int = 1) -> float:
+def ours_fps(env_id: str, updates: int, seed: int, agent: str, workers: int = 1) -> float:
     from rbplatform.train.ppo import train
 
     cfg = compose(
         [
+            f"agent={agent}",
             f"algo.collector_workers={workers}",
             f"env.id={env_id}",
             f"seed={seed}",
@@ -145,11 +146,11 @@ def _worker(side: str, env_id: str, updates: int, seed: int) -> float:
 
 
 def run_fps(args) -> None:
-    results: dict[str, list[float]] = {"rbplatform": [], "rbplatform-2proc": [], "torch-ac": []}
+    sides = ["torch-ac", *args.ours]
+    results: dict[str, list[float]] = {side: [] for side in sides}
     for r in range(args.rounds):
-        results["rbplatform"].append(_worker("ours", args.env, args.updates, r))
-        results["rbplatform-2proc"].append(_worker("ours2", args.env, args.updates, r))
-        results["torch-ac"].append(_worker("torch-ac", args.env, args.updates, r))
+        for side in sides:
+            results[side].append(_worker(side, args.env, args.updates, r))
         print(f"round {r}: " + ", ".join(f"{k} {v[-1]:.0f}" for k, v in results.items()), flush=True)
     med = {k: statistics.median(v) for k, v in results.items()}
     ratios = {k: v / med["torch-ac"] for k, v in med.items()}
@@ -224,8 +225,9 @@ def main() -> int:
         side, env_id, updates, seed = sys.argv[2:6]
         if side == "torch-ac":
             print(torch_ac_fps(env_id, int(updates), int(seed)))
-        else:
-            print(ours_fps(env_id, int(updates), int(seed), workers=2 if side == "ours2" else 1))
+        else:  # "<agent>" or "<agent>:<collector workers>"
+            agent, _, workers = side.partition(":")
+            print(ours_fps(env_id, int(updates), int(seed), agent, int(workers or 1)))
         return 0
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="mode", required=True)
@@ -233,6 +235,12 @@ def main() -> int:
     f.add_argument("--env", default="BabyAI-GoToRedBall-v0")
     f.add_argument("--updates", type=int, default=5)
     f.add_argument("--rounds", type=int, default=3)
+    f.add_argument(
+        "--ours",
+        nargs="+",
+        default=["minigrid", "babyai"],
+        help="our configurations: an agent plugin, optionally ':N' collector worker processes",
+    )
     s = sub.add_parser("sample")
     s.add_argument("--env", default="BabyAI-GoToRedBallGrey-v0")
     s.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])

@@ -50,12 +50,15 @@ class SharedForward(nn.Module):
         super().__init__()
         self.network = network
         self._memo: tuple[tuple[torch.Tensor, ...], tuple[int, ...], tuple[torch.Tensor, ...]] | None = None
+        self._parameters_seen: tuple[torch.Tensor, ...] | None = None
 
     def _versions(self, inputs: tuple[torch.Tensor, ...]) -> tuple[int, ...]:
+        if self._parameters_seen is None:  # walking the module tree on every call costs more than the rest
+            self._parameters_seen = tuple(self.network.parameters())
         return (
             torch.is_grad_enabled(),
             *(x._version for x in inputs),
-            *(p._version for p in self.network.parameters()),
+            *(p._version for p in self._parameters_seen),
         )
 
     def forward(self, *inputs: torch.Tensor) -> tuple[torch.Tensor, ...]:

@@ -83,12 +83,30 @@ def make_collector(cfg: dict[str, Any], setup: Setup, policy, frames: int, seed:
         total_frames=frames,
         exploration_type=ExplorationType.RANDOM,
         auto_register_policy_transforms=False,
+        # no per-step casts (policy and env share the device), no trajectory ids (the episode statistics
+        # read done flags), and the policy is ours (no output-spec checks)
+        device=cfg.get("device", "cpu"),
+        track_traj_ids=False,
+        trust_policy=True,
     )
     if workers <= 1:
         return Collector(setup.make_env(seed=seed), policy, **common)
     per_worker = cfg["env"]["num_envs"] // workers
     factories = [partial(setup.make_env, num_envs=per_worker, seed=seed + 1000 * i) for i in range(workers)]
     return MultiSyncCollector(factories, policy, num_threads=1, cat_results=0, **common)
+
+
+def minibatch_keys(loss_module: ClipPPOLoss) -> list[Any]:
+    """What the loss reads from a minibatch once advantages are in the batch.
+
+    Indexing a minibatch costs per key, and most of a batch (the ``next`` observations) is only GAE's.
+    Cutting the batch to ``loss_module.in_keys`` alone would drop ``advantage`` and ``value_target``, and
+    the loss would then silently recompute GAE on every minibatch.
+    """
+    keys = loss_module.tensor_keys
+    wanted = [k for k in loss_module.in_keys if not (isinstance(k, tuple) and k[0] == "next")]
+    wanted += [keys.advantage, keys.value_target, keys.sample_log_prob, keys.action]
+    return list(dict.fromkeys(wanted))
 
 
 def train(
@@ -128,7 +146,9 @@ def train(
     )
     # foreach: Adam's update for all parameters in a few batched ops (the same update; on a CPU torch
     # otherwise steps parameter by parameter, which costs more than the arithmetic at this model size)
-    optimizer = torch.optim.Adam(agent.parameters(), lr=algo["lr"], eps=algo["adam_eps"], foreach=True)
+    parameters = list(agent.parameters())
+    optimizer = torch.optim.Adam(parameters, lr=algo["lr"], eps=algo["adam_eps"], foreach=True)
+    loss_keys = minibatch_keys(loss_module)
 
     # where we start from: nothing, or the last checkpoint of a killed run
     update = frames = episodes_seen = 0
@@ -182,7 +202,7 @@ def train(
 
             with torch.no_grad():
                 advantage(data)
-            flat = data.reshape(-1)
+            flat = data.reshape(-1).select(*loss_keys)
             terms: dict[str, list[torch.Tensor]] = {}
             grad_norms = []
             for _ in range(algo["epochs"]):
@@ -192,9 +212,7 @@ def train(
                     optimizer.zero_grad(set_to_none=True)
                     loss.backward()
                     grad_norms.append(
-                        torch.nn.utils.clip_grad_norm_(
-                            agent.parameters(), algo["max_grad_norm"], foreach=True
-                        )
+                        torch.nn.utils.clip_grad_norm_(parameters, algo["max_grad_norm"], foreach=True)
                     )
                     optimizer.step()
                     for key in (

@@ -267,5 +267,5 @@ def test_command_line_error_is_one_line_without_traceback(tmp_path):
     assert "Traceback" not in unknown_plugin.stderr
     assert unknown_plugin.stderr.strip().splitlines()[-1] == (
         "rbp-train: error: no plugin named 'mpl' in group 'rbplatform.agents'; did you mean 'mlp'? "
-        "(available: babyai, mlp)"
+        "(available: babyai, minigrid, mlp)"
     )

@@ -177,3 +177,55 @@ def test_stem_pools_before_relu_exactly_as_relu_then_pool():
     grads_ours = torch.autograd.grad((ours * probe).sum(), list(net.stem.parameters()))
     grads_ref = torch.autograd.grad((reference * probe).sum(), list(net.stem.parameters()))
     assert all(torch.equal(a, b) for a, b in zip(grads_ours, grads_ref, strict=True))
+
+
+def test_minigrid_agent_on_a_bolted_babyai_env(make_cfg):
+    from rbplatform import plugins
+    from rbplatform.train.config import resolve
+    from rbplatform.train.setup import build_setup
+
+    cfg = resolve(make_cfg("experiment=open_box", "agent=minigrid", "env.num_envs=4"))
+    env = build_setup(cfg).make_env(seed=0)
+    make = plugins.load("agents", "minigrid")
+    td = env.reset()
+    for text in (False, True):
+        torch.manual_seed(0)
+        agent = make(env.observation_spec, env.action_spec, text=text)
+        out = agent.value(agent.policy(td.clone()))
+        assert out["logits"].shape == (4, 7) and out["state_value"].shape == (4, 1)
+        assert out["action"].shape == (4,)
+        # the automaton one-hot reaches the heads: another automaton state, another value
+        other = td.clone()
+        other["automaton_onehot"] = other["automaton_onehot"].roll(1, -1)
+        assert not torch.allclose(agent.value(other)["state_value"], out["state_value"])
+    with pytest.raises(Exception, match="at least 7x7"):
+        from rbplatform.agents.minigrid import MiniGridNetwork
+
+        MiniGridNetwork(7, view=(5, 5))
+
+
+def test_minibatches_carry_what_the_loss_reads_and_give_the_same_loss(make_cfg):
+    from torchrl.objectives import ClipPPOLoss
+    from torchrl.objectives.value import GAE
+
+    from rbplatform import plugins
+    from rbplatform.train.config import resolve
+    from rbplatform.train.ppo import minibatch_keys
+    from rbplatform.train.setup import build_setup
+
+    cfg = resolve(make_cfg("experiment=open_box", "agent=minigrid", "env.num_envs=2"))
+    env = build_setup(cfg).make_env(seed=0)
+    agent = plugins.load("agents", "minigrid")(env.observation_spec, env.action_spec)
+    with torch.no_grad():
+        data = env.rollout(20, agent.policy, break_when_any_done=False)
+    loss = ClipPPOLoss(agent.policy, agent.value, functional=False)
+    with torch.no_grad():
+        GAE(gamma=0.99, lmbda=0.95, value_network=agent.value, deactivate_vmap=True)(data)
+    keys = minibatch_keys(loss)
+    assert "advantage" in keys and "value_target" in keys
+    assert not any(isinstance(k, tuple) and k[0] == "next" for k in keys)
+    flat = data.reshape(-1)
+    idx = torch.arange(0, 40, 3)
+    full, cut = loss(flat[idx]), loss(flat.select(*keys)[idx])
+    for term in ("loss_objective", "loss_critic", "loss_entropy"):
+        assert torch.equal(full[term], cut[term])

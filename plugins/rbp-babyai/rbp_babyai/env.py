@@ -13,10 +13,10 @@ torch.Size([4, 8, 7, 7, 3])
 
 from __future__ import annotations
 
-import contextlib
 import difflib
-import io
+import itertools
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 import gymnasium as gym
@@ -27,20 +27,12 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Binary, Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
-from rbp_babyai import observation
-from rbp_babyai.mission import MAX_MISSION_TOKENS, VOCAB_SIZE, tokenize
+from rbp_babyai.blocks import Arrays, Block, RemoteBlock
+from rbp_babyai.mission import MAX_MISSION_TOKENS, VOCAB_SIZE
 from rbplatform.errors import RbpError
 from rbplatform.fluents import FluentExtractor
 
 NUM_ACTIONS = 7  # minigrid.core.actions.Actions: left right forward pickup drop toggle done
-GRID_CHANGING = (3, 4, 5)  # pickup, drop, toggle: the actions that change the cell in front
-DIR_TO_VEC = ((1, 0), (0, 1), (-1, 0), (0, -1))
-_NO_OBS = {"image": None, "direction": 0, "mission": ""}
-
-
-def _skip_obs() -> dict[str, Any]:
-    """Stands in for ``gen_obs`` inside minigrid's step and reset when the batch builds the views."""
-    return _NO_OBS
 
 
 def level_ids(prefix: str = "BabyAI-") -> list[str]:
@@ -65,9 +57,11 @@ def _make_one(env_id: str, options: dict[str, Any]) -> Any:
 class BabyAIEnv(EnvBase):
     """``num_envs`` minigrid environments of one level, stepped together with one TensorDict per batch.
 
-    ``envs`` are the minigrid environments themselves (unwrapped). With ``fast_obs`` (the default, where the
-    level allows it, see :mod:`rbp_babyai.observation`) the views of the whole batch are built at once and
-    each sub-environment's own ``gen_obs`` is switched off (``MiniGridEnv.gen_obs(env)`` gives minigrid's).
+    With ``fast_obs`` (the default, where the level allows it, see :mod:`rbp_babyai.observation`) the views
+    of a whole block are built at once and each sub-environment's own ``gen_obs`` is switched off
+    (``MiniGridEnv.gen_obs(env)`` gives minigrid's). With ``workers > 1`` the sub-environments are split into
+    that many blocks, all but the first in worker processes (:mod:`rbp_babyai.blocks`); ``envs`` holds the
+    minigrid environments of this process (all of them when ``workers == 1``).
     """
 
     def __init__(
@@ -80,31 +74,32 @@ class BabyAIEnv(EnvBase):
         max_mission_tokens: int = MAX_MISSION_TOKENS,
         quiet: bool = True,
         fast_obs: bool = True,
+        workers: int = 1,
         **options: Any,
     ):
         super().__init__(device=device, batch_size=torch.Size([num_envs]))
+        if workers < 1:
+            raise RbpError(f"workers must be at least 1, got {workers}")
+        workers = min(workers, num_envs)  # at least one sub-environment per block
         self.env_id = env_id
-        self.envs = [_make_one(env_id, options) for _ in range(num_envs)]
-        self.extractors = [fluents() for _ in range(num_envs)] if fluents is not None else []
-        self.atoms: tuple[str, ...] = tuple(self.extractors[0].atoms) if self.extractors else ()
-        self.max_mission_tokens = max_mission_tokens
-        self._quiet = quiet
+        make_one = partial(_make_one, env_id, options)
+        probe = make_one()  # fails here, in this process, on an unknown level or a bad option
+        view = probe.observation_space["image"].shape
+        self.atoms: tuple[str, ...] = tuple(fluents().atoms) if fluents is not None else ()
         self._pending_seeds: list[int | None] = [None] * num_envs
-        self._view = None
-        if fast_obs and all(observation.supports(env) for env in self.envs):
-            self._view = observation.BatchedView(self.envs)
-            for env in self.envs:
-                env.gen_obs = _skip_obs
-
-        n = num_envs
-        view = self.envs[0].observation_space["image"].shape
-        self._image = np.zeros((n, *view), dtype=np.uint8)
-        self._direction = np.zeros(n, dtype=np.int64)
-        self._mission = np.zeros((n, max_mission_tokens), dtype=np.int64)
-        self._fluents = np.zeros((n, len(self.atoms)), dtype=bool)
-        self._reward = np.zeros((n, 1), dtype=np.float32)
-        self._terminated = np.zeros((n, 1), dtype=bool)
-        self._truncated = np.zeros((n, 1), dtype=bool)
+        self._arrays = Arrays.allocate(num_envs, view, max_mission_tokens, len(self.atoms), workers > 1)
+        bounds = np.linspace(0, num_envs, workers + 1).round().astype(int).tolist()
+        slices = [slice(a, b) for a, b in itertools.pairwise(bounds)]
+        build = [partial(Block, make_one, rows, self._arrays, fluents, fast_obs, quiet) for rows in slices]
+        self._local = build[0]()
+        self._remote: list[RemoteBlock] = []
+        try:
+            for i, rows in enumerate(slices[1:], start=1):
+                self._remote.append(RemoteBlock(build[i], rows, name=f"rbp-babyai-worker-{i}"))
+        except BaseException:
+            self._close_workers()
+            raise
+        self._missions = [""] * num_envs
 
         b = self.batch_size
         obs = {
@@ -115,7 +110,7 @@ class BabyAIEnv(EnvBase):
             ),
             "success": Categorical(2, shape=(*b, 1), dtype=torch.bool, device=device),
         }
-        if self.extractors:
+        if self.atoms:
             k = len(self.atoms)
             obs["fluents"] = Binary(n=k, shape=(*b, k), dtype=torch.bool, device=device)
         self.observation_spec = Composite(obs, shape=b)
@@ -124,80 +119,81 @@ class BabyAIEnv(EnvBase):
         flag = Categorical(2, shape=(*b, 1), dtype=torch.bool, device=device)
         self.done_spec = Composite(done=flag, terminated=flag.clone(), truncated=flag.clone(), shape=b)
 
+    @property
+    def envs(self) -> list[Any]:
+        """The minigrid environments stepped in this process (all of them unless ``workers > 1``)."""
+        return self._local.envs
+
     # -- torchrl hooks -------------------------------------------------------------------------------
     def _set_seed(self, seed: int | None) -> None:
         """Sub-environment ``i`` is reset with ``seed + i`` at its next reset, then follows its own stream."""
-        self._pending_seeds = [None if seed is None else seed + i for i in range(len(self.envs))]
+        self._pending_seeds = [None if seed is None else seed + i for i in range(self.batch_size[0])]
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs: Any) -> TensorDictBase:
         mask = None if tensordict is None else tensordict.get("_reset", None)
-        rows = range(len(self.envs)) if mask is None else mask.reshape(-1).nonzero().reshape(-1).tolist()
-        quiet = contextlib.redirect_stdout(io.StringIO()) if self._quiet else contextlib.nullcontext()
-        with quiet:  # minigrid prints every rejected level sample
-            for i in rows:
-                self._reset_one(i)
-        if self._view is not None:
-            self._view.images(self._image)
-        self._reward[rows] = 0.0
-        self._terminated[rows] = False
-        self._truncated[rows] = False
+        n = self.batch_size[0]
+        rows = range(n) if mask is None else mask.reshape(-1).nonzero().reshape(-1).tolist()
+        chosen = set(rows)
+        started = []
+        for block in self._remote:  # the workers reset theirs while this process resets its own
+            mine = [i for i in range(block.rows.start, block.rows.stop) if i in chosen]
+            if mine:
+                block.send_reset([i - block.rows.start for i in mine], self._take_seeds(mine))
+                started.append((block, mine))
+        local = [i for i in range(self._local.rows.start, self._local.rows.stop) if i in chosen]
+        for i, text in zip(local, self._local.reset(local, self._take_seeds(local)), strict=True):
+            self._missions[i] = text
+        for block, mine in started:
+            for i, text in zip(mine, block.wait(), strict=True):
+                self._missions[i] = text
         out = self._observation()
         done = torch.zeros((*self.batch_size, 1), dtype=torch.bool, device=self.device)
         out["done"], out["terminated"], out["truncated"] = done, done.clone(), done.clone()
         return self._tensordict(out)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        actions = tensordict.get("action").reshape(-1).tolist()
-        image, direction, reward = self._image, self._direction, self._reward
-        terminated, truncated = self._terminated, self._truncated
-        extractors, view = self.extractors, self._view
-        for i, (env, action) in enumerate(zip(self.envs, actions, strict=True)):
-            obs, r, term, trunc, _ = env.step(action)
-            if view is None:
-                image[i] = obs["image"]
-            elif action in GRID_CHANGING:
-                dx, dy = DIR_TO_VEC[env.agent_dir]
-                view.update(i, int(env.agent_pos[0]) + dx, int(env.agent_pos[1]) + dy)
-            direction[i] = env.agent_dir
-            reward[i, 0] = r
-            terminated[i, 0] = term
-            truncated[i, 0] = trunc
-            if extractors:
-                self._fluents[i] = extractors[i].step(env, action)
-        if view is not None:
-            view.images(image)
+        arrays = self._arrays
+        arrays.action[:] = tensordict.get("action").reshape(-1).numpy(force=True)
+        for block in self._remote:
+            block.send_step()
+        self._local.step()
+        for block in self._remote:
+            block.wait()
         out = self._observation()
-        out["reward"] = torch.from_numpy(reward.copy())
-        term_t = torch.from_numpy(terminated.copy())
-        trunc_t = torch.from_numpy(truncated.copy())
+        out["reward"] = torch.from_numpy(arrays.reward.copy())
+        term_t = torch.from_numpy(arrays.terminated.copy())
+        trunc_t = torch.from_numpy(arrays.truncated.copy())
         # success: the level's own signal; BabyAI and MiniGrid only reward an achieved mission
         out["success"] = term_t & (out["reward"] > 0)
         out["terminated"], out["truncated"], out["done"] = term_t, trunc_t, term_t | trunc_t
         return self._tensordict(out)
 
+    def close(self, *, raise_if_closed: bool = True) -> None:
+        self._close_workers()
+        super().close(raise_if_closed=raise_if_closed)
+
     # -- helpers ---------------------------------------------------------------------------------------
-    def _reset_one(self, i: int) -> None:
-        env = self.envs[i]
-        seed, self._pending_seeds[i] = self._pending_seeds[i], None
-        obs, _ = env.reset(seed=seed)
-        if self._view is not None:
-            self._view.reset(i)
-        else:  # PutNext…Carrying levels hand the agent its object after generating the observation
-            self._image[i] = (env.gen_obs() if env.carrying is not None else obs)["image"]
-        self._direction[i] = env.agent_dir
-        self._mission[i] = tokenize(env.mission, self.max_mission_tokens)
-        if self.extractors:
-            self._fluents[i] = self.extractors[i].reset(env)
+    def _take_seeds(self, rows: list[int]) -> list[int | None]:
+        seeds = [self._pending_seeds[i] for i in rows]
+        for i in rows:
+            self._pending_seeds[i] = None
+        return seeds
+
+    def _close_workers(self) -> None:
+        for block in getattr(self, "_remote", []):
+            block.close()
+        self._remote = []
 
     def _observation(self) -> dict[str, torch.Tensor]:
+        arrays = self._arrays
         out = {
-            "image": torch.from_numpy(self._image.copy()),
-            "direction": torch.from_numpy(self._direction.copy()),
-            "mission": torch.from_numpy(self._mission.copy()),
+            "image": torch.from_numpy(arrays.image.copy()),
+            "direction": torch.from_numpy(arrays.direction.copy()),
+            "mission": torch.from_numpy(arrays.mission.copy()),
             "success": torch.zeros((*self.batch_size, 1), dtype=torch.bool),
         }
-        if self.extractors:
-            out["fluents"] = torch.from_numpy(self._fluents.copy())
+        if self.atoms:
+            out["fluents"] = torch.from_numpy(arrays.fluents.copy())
         return out
 
     def _tensordict(self, out: dict[str, torch.Tensor]) -> TensorDictBase:
@@ -206,7 +202,7 @@ class BabyAIEnv(EnvBase):
 
     def missions(self) -> list[str]:
         """The current mission text of every sub-environment."""
-        return [env.mission for env in self.envs]
+        return list(self._missions)
 
 
 def make(
@@ -217,6 +213,7 @@ def make(
     fluents: Callable[[], FluentExtractor] | None = None,
     device: str | torch.device = "cpu",
     max_mission_tokens: int = MAX_MISSION_TOKENS,
+    workers: int = 1,
     **options: Any,
 ) -> BabyAIEnv:
     """Any ``BabyAI-*`` or ``MiniGrid-*`` level as a torchrl environment with ``batch_size=[num_envs]``.
@@ -224,6 +221,7 @@ def make(
     ``fluents`` is a zero-argument callable returning one fluent extractor per sub-environment (e.g.
     ``functools.partial(BabyAIFluents, atoms)``); ``options`` go to the level's constructor
     (``gymnasium.make``), e.g. ``room_size`` or ``max_steps``; ``quiet=False`` keeps minigrid's prints.
+    ``workers > 1`` steps the sub-environments in that many blocks, all but one in worker processes.
     """
     if num_envs < 1:
         raise RbpError(f"num_envs must be at least 1, got {num_envs}")
@@ -233,6 +231,7 @@ def make(
         fluents=fluents,
         device=device,
         max_mission_tokens=max_mission_tokens,
+        workers=workers,
         **options,
     )
     if seed is not None:

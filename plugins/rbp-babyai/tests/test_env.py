@@ -115,3 +115,46 @@ def test_minigrid_ids_work_too():
     assert td["next", "fluents"].shape == (2, 30, 1)
     mission = "use the key to open the door and then get to the goal"
     assert td["mission"][0, 0, :13].tolist() == [WORD_IDS[w] for w in mission.split()]
+
+
+def test_worker_processes_give_the_same_rollout_as_one_process():
+    fluents = partial(BabyAIFluents, ["carrying_ball", "at_red_ball"])
+    keys = ("image", "direction", "mission", "fluents", "done", "reward", "success")
+
+    def run(workers: int):
+        env = make("BabyAI-PickupLoc-v0", num_envs=5, seed=3, fluents=fluents, workers=workers, max_steps=12)
+        td = env.reset()
+        out = []
+        for action in _actions(5, 40, 2):
+            td["action"] = action
+            step, td = env.step_and_maybe_reset(td)  # resets the finished rows in their own blocks
+            out.append(step["next"].select(*keys).clone())
+        missions = env.missions()
+        env.close()
+        return torch.stack(out, 0), missions
+
+    one, missions_one = run(1)
+    three, missions_three = run(3)
+    assert one["done"].any()  # episodes ended and their rows were reset in the middle of the rollout
+    assert (one == three).all() and missions_one == missions_three
+
+
+def test_a_failing_worker_is_reported_with_its_traceback():
+    with pytest.raises(RbpError, match=r"worker.*failed(.|\n)*no such extractor"):
+        make("BabyAI-GoToRedBall-v0", num_envs=2, workers=2, fluents=_FailsInWorker())
+
+
+class _FailsInWorker:
+    """A fluent factory that works in the training process and fails in a worker process."""
+
+    def __init__(self):
+        import os
+
+        self.parent = os.getpid()
+
+    def __call__(self):
+        import os
+
+        if os.getpid() != self.parent:
+            raise ValueError("no such extractor")
+        return BabyAIFluents(["at_red_ball"])
