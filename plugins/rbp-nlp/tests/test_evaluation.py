@@ -40,11 +40,17 @@ def test_bolt_sentences_that_name_babyai_fluents(translator, babyai):
     assert report.accuracy == 1.0, [(o.example.nl, o.formula or o.error) for o in report.failures]
 
 
+CLEANUP_VOCABULARY = Path(__file__).resolve().parents[1] / "eval" / "cleanup_vocabulary.json"
+
+
 @pytest.mark.skipif(not CLEANUP.is_file(), reason="../shared/data/nl2ltl is not beside the project")
 def test_cleanup_world_sample(translator):
+    from rbplatform.vocabulary import Vocabulary
+
     rows = [json.loads(line) for line in CLEANUP.read_text().splitlines() if line.strip()]
     sample = rows[::12]  # 72 human-written commands, every gold pattern; no training on any of them
     examples = [Example(r["nl"], r["ltl_std"]) for r in sample]
-    report = evaluate(translator, examples)
-    # 66/72 when written (the full set's numbers and failure analysis: docs/translators-nlp.md)
-    assert report.accuracy >= 0.88, [(o.example.nl, o.formula or o.error) for o in report.failures]
+    report = evaluate(translator, examples, Vocabulary.from_file(CLEANUP_VOCABULARY))
+    # 69/72 when written (the full set's numbers, the held-out split and the failure analysis:
+    # docs/translators-nlp.md)
+    assert report.accuracy >= 0.9, [(o.example.nl, o.formula or o.error) for o in report.failures]

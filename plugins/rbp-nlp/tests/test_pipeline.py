@@ -85,6 +85,41 @@ ROOMS = [
     ("go to the red room and push the chair into the blue room", "F(red_room & F blue_room_with_chair)"),
 ]
 
+# crowd-written commands: no punctuation, typos, ellipsis, the object under other names
+CROWD = [
+    ("avoid yellow find green", "F green_room & G !yellow_room"),  # a run-on command, split before parsing
+    (
+        "go to the blue room keep going and stop when you reach the green room",
+        "F(blue_room & F green_room)",
+    ),
+    ("go to the blue room and make sure to go through the green room", "F(blue_room & F green_room)"),
+    ("go to red room and then green room", "F(red_room & F green_room)"),
+    ("go through the green and to the blue", "F(green_room & F blue_room)"),
+    ("go to the green room but do not go to yellow", "F green_room & G !yellow_room"),
+    ("go over towards the blue room and up through it to the green room", "F(blue_room & F green_room)"),
+    (
+        "enter into the room that is not green and continue through that room into the blue room",
+        "F blue_room & G !green_room",
+    ),
+    ("get to the green room through the red room", "F(red_room & F green_room)"),
+    ("take the red or yellow room into the green room", "F((red_room | yellow_room) & F green_room)"),
+    (
+        "move into the green room while being sure to pass through the blue room",
+        "F(blue_room & F green_room)",
+    ),
+    ("go to the red room and push the box into the blue room", "F(red_room & F blue_room_with_chair)"),
+    (
+        "move to the red room then move with the object to the blue room",
+        "F(red_room & F blue_room_with_chair)",
+    ),
+    ("push the backpack in from the red room into the blue room", "F(red_room & F blue_room_with_chair)"),
+    ("go to the red room locate the chair push to the blue room", "F(red_room & F blue_room_with_chair)"),
+    (
+        "go to the red room room and push the chair over and push it into the blue room",
+        "F(red_room & F blue_room_with_chair)",
+    ),
+]
+
 
 @pytest.mark.parametrize(("sentence", "expected"), BABYAI)
 def test_babyai_sentences(translator, babyai, sentence, expected):
@@ -94,6 +129,18 @@ def test_babyai_sentences(translator, babyai, sentence, expected):
 @pytest.mark.parametrize(("sentence", "expected"), ROOMS)
 def test_temporal_language(translator, rooms, sentence, expected):
     assert_means(translator, rooms, sentence, expected)
+
+
+@pytest.mark.parametrize(("sentence", "expected"), CROWD)
+def test_crowd_written_commands(translator, rooms, sentence, expected):
+    assert_means(translator, rooms, sentence, expected)
+
+
+def test_run_on_split_is_in_the_derivation(translator, rooms):
+    t = translator.translate("go to the red room push the chair into the blue room", rooms)
+    assert "run-on command split into 2 sentences" in t.derivation
+    assert compare("F(red_room & F blue_room_with_chair)", str(t.formula))[0]
+    assert "run-on" not in "\n".join(translator.translate("go to the red room", rooms).derivation)
 
 
 def test_inflected_words_and_third_person(translator, rooms):
