@@ -16,9 +16,37 @@ built from; the state space is finite because the variables come from the formul
 
 from __future__ import annotations
 
-from .terms import _MAY_IMPLY, AND, FF, MARKF, MARKT, OR, TT, Term, Terms, _by_id, _Shower
+from .terms import (
+    _MAY_IMPLY,
+    ALWAYS,
+    AND,
+    BOX,
+    DIA,
+    EVENTUALLY,
+    FF,
+    LIT,
+    MARKF,
+    MARKT,
+    OR,
+    RCHOICE,
+    RELEASE,
+    RPROP,
+    RSEQ,
+    RSTAR,
+    RTEST,
+    TT,
+    UNTIL,
+    Term,
+    Terms,
+    _by_id,
+    _Shower,
+)
 
-NO_VAR = 1 << 30  # the "variable" of the two terminals: below every variable
+# the ops whose term (or regular expression) may read atoms at the current position through its arguments
+_READS_NOW = frozenset(
+    {EVENTUALLY, ALWAYS, UNTIL, RELEASE, AND, OR, DIA, BOX, RPROP, RTEST, RSEQ, RCHOICE, RSTAR}
+)
+NO_VAR = 1 << 62  # the "variable" of the two terminals: below every variable
 FALSE, TRUE = 0, 1
 
 
@@ -43,7 +71,11 @@ class Obligations:
         self.pos: list[Term] = []  # the term of each variable set true
         self.neg: list[Term] = []  # ... and set false
         self._var_of: dict[Term, tuple[int, bool]] = {}
-        self.var: list[int] = [NO_VAR, NO_VAR]
+        self.var: list[int] = [NO_VAR, NO_VAR]  # each node's variable
+        self.level: list[int] = []  # each variable's place in the order (below: the greater)
+        self._lev: list[int] = [NO_VAR, NO_VAR]  # each node's variable's level
+        self._first: dict[Term, int] = {}
+        self._width = len(terms.atoms)
         self.lo: list[int] = [FALSE, TRUE]
         self.hi: list[int] = [FALSE, TRUE]
         self.at_end: list[bool] = [False, True]  # each node's truth at the end position
@@ -73,6 +105,9 @@ class Obligations:
         if r is None:
             n = _negation(self.terms, t)
             v = len(self.pos)
+            # variables are ordered by the first atom their term reads (then by age), so that a
+            # state's diagram tests them roughly in the order of their derivatives' atoms
+            self.level.append(min(self._first_atom(t), self._first_atom(n)) << 20 | v)
             self.pos.append(t)
             self.neg.append(n)
             self._checked.append(0)
@@ -83,6 +118,24 @@ class Obligations:
             self._var_of[n] = (v, False)
         return r
 
+    def _first_atom(self, t) -> int:
+        """The least atom that a term (or regular expression) reads at the current position; the
+        number of atoms if none."""
+        r = self._first.get(t)
+        if r is None:
+            op = t.op
+            if op == LIT:
+                r = t.a
+            elif op in _READS_NOW:
+                r = self._width
+                for x in (t.a, t.b) if op not in (AND, OR) else t.a:
+                    if x is not None:
+                        r = min(r, self._first_atom(x))
+            else:  # X, WX, last, end, constants, marks: nothing now
+                r = self._width
+            self._first[t] = r
+        return r
+
     def mk(self, v: int, lo: int, hi: int) -> int:
         if lo == hi:
             return lo
@@ -91,6 +144,7 @@ class Obligations:
         if n is None:
             n = self._unique[key] = len(self.var)
             self.var.append(v)
+            self._lev.append(self.level[v])
             self.lo.append(lo)
             self.hi.append(hi)
             self.at_end.append(self.at_end[hi] if self.pos[v].end else self.at_end[lo])
@@ -133,14 +187,14 @@ class Obligations:
         key = a << 32 | b
         r = self._and.get(key)
         if r is None:
-            var, lo, hi = self.var, self.lo, self.hi
-            va, vb = var[a], var[b]
-            if va == vb:
-                r = self.mk(va, self.conj(lo[a], lo[b]), self.conj(hi[a], hi[b]))
-            elif va < vb:
-                r = self.mk(va, self.conj(lo[a], b), self.conj(hi[a], b))
+            lev, lo, hi = self._lev, self.lo, self.hi
+            la, lb = lev[a], lev[b]
+            if la == lb:
+                r = self.mk(self.var[a], self.conj(lo[a], lo[b]), self.conj(hi[a], hi[b]))
+            elif la < lb:
+                r = self.mk(self.var[a], self.conj(lo[a], b), self.conj(hi[a], b))
             else:
-                r = self.mk(vb, self.conj(a, lo[b]), self.conj(a, hi[b]))
+                r = self.mk(self.var[b], self.conj(a, lo[b]), self.conj(a, hi[b]))
             self._and[key] = r
         return r
 
@@ -156,14 +210,14 @@ class Obligations:
         key = a << 32 | b
         r = self._or.get(key)
         if r is None:
-            var, lo, hi = self.var, self.lo, self.hi
-            va, vb = var[a], var[b]
-            if va == vb:
-                r = self.mk(va, self.disj(lo[a], lo[b]), self.disj(hi[a], hi[b]))
-            elif va < vb:
-                r = self.mk(va, self.disj(lo[a], b), self.disj(hi[a], b))
+            lev, lo, hi = self._lev, self.lo, self.hi
+            la, lb = lev[a], lev[b]
+            if la == lb:
+                r = self.mk(self.var[a], self.disj(lo[a], lo[b]), self.disj(hi[a], hi[b]))
+            elif la < lb:
+                r = self.mk(self.var[a], self.disj(lo[a], b), self.disj(hi[a], b))
             else:
-                r = self.mk(vb, self.disj(a, lo[b]), self.disj(a, hi[b]))
+                r = self.mk(self.var[b], self.disj(a, lo[b]), self.disj(a, hi[b]))
             self._or[key] = r
         return r
 
@@ -226,19 +280,22 @@ class Obligations:
         self._zeros[i + 1] |= masks[3]
         self._related[v] |= masks[0] | masks[1] | masks[2] | masks[3]
 
-    def _context(self, v: int, b: int, below: int) -> tuple[tuple[int, int], ...]:
-        """The (variable, value) pairs that ``v = b`` forces on the variables ``below`` (a mask, all
-        related to ``v`` already), sorted."""
+    def _context(self, v: int, b: int, below: int) -> tuple[tuple[int, int, int], ...]:
+        """The (level, variable, value) triples of what ``v = b`` forces on the variables ``below`` (a
+        mask, all related to ``v`` already), in the order of the levels."""
         i = 2 * v + b
         ones, zeros = below & self._ones[i], below & self._zeros[i]
         if not ones and not zeros:
             return ()
         ctx = []
         hits = ones | zeros
+        level = self.level
         while hits:
             low = hits & -hits
             hits ^= low
-            ctx.append((low.bit_length() - 1, 1 if ones & low else 0))
+            u = low.bit_length() - 1
+            ctx.append((level[u], u, 1 if ones & low else 0))
+        ctx.sort()
         return tuple(ctx)
 
     def _relate(self, v: int, u: int) -> tuple[int, int]:
@@ -264,14 +321,14 @@ class Obligations:
         memo = self._restrict.get(ctx)
         if memo is None:
             memo = self._restrict[ctx] = {}
-        return self._restrict_in(n, dict(ctx), ctx[-1][0], memo)
+        return self._restrict_in(n, {u: b for _, u, b in ctx}, ctx[-1][0], memo)
 
     def _restrict_in(self, n: int, fixed: dict[int, int], last: int, memo: dict[int, int]) -> int:
-        v = self.var[n]
-        if v > last:  # the terminals too
+        if self._lev[n] > last:  # the terminals too
             return n
         r = memo.get(n)
         if r is None:
+            v = self.var[n]
             b = fixed.get(v)
             if b is None:
                 r = self.mk(
