@@ -91,7 +91,6 @@ class _Derivatives:
         self.ff = self.bdd.leaf(self.ob.false_state)
         self._delta: dict[Term, int] = {}
         self._delta_node: dict[int, int] = {}
-        self._fixed_memo: dict[int, State] = {}
         self._modal: dict[tuple, int] = {}
         self._strip: dict[Term, Term] = {}
         self._and: dict[int, int] = {}
@@ -190,68 +189,6 @@ class _Derivatives:
             )
         self._delta_node[n] = r
         return r
-
-    def _delta_conjunction(self, n: int) -> int:
-        """``δ`` of a node whose top is a conjunction of literals (a chain of nodes with one false
-        child) over a rest. The letter-dependent derivatives are folded in the order of their top
-        atom (states with the same such literals share the folds); the letter-independent ones are
-        one state, memoized per suffix of the chain (:meth:`_fixed`)."""
-        ob, bdd = self.ob, self.bdd
-        var = bdd.var
-        varying: list[int] = []
-        m = n
-        while m > TRUE:
-            lo, hi = ob.lo[m], ob.hi[m]
-            if lo == FALSE:
-                t, m = ob.pos[ob.var[m]], hi
-            elif hi == FALSE:
-                t, m = ob.neg[ob.var[m]], lo
-            else:
-                break
-            d = self._delta.get(t)
-            if d is None:
-                d = self.delta(t)
-            if var[d] != LEAF:
-                varying.append(d)
-        r = self.tt
-        if len(varying) > 1:
-            varying.sort(key=var.__getitem__)
-        for d in varying:
-            r = self.conj(r, d)
-            if r == self.ff:
-                return r
-        fixed = self._fixed(n)
-        if fixed is not ob.true_state:
-            r = self.conj(r, bdd.leaf(fixed))
-        return r if m == TRUE else self.conj(r, self.delta_node(m))
-
-    def _fixed(self, n: int) -> State:
-        """The conjunction of the letter-independent successors of the literals of the chain at ``n``."""
-        st = self._fixed_memo.get(n)
-        if st is not None:
-            return st
-        ob, bdd = self.ob, self.bdd
-        chain: list[tuple[int, Term]] = []
-        m = n
-        while m > TRUE and m not in self._fixed_memo:
-            lo, hi = ob.lo[m], ob.hi[m]
-            if lo == FALSE:
-                chain.append((m, ob.pos[ob.var[m]]))
-                m = hi
-            elif hi == FALSE:
-                chain.append((m, ob.neg[ob.var[m]]))
-                m = lo
-            else:
-                break
-        st = self._fixed_memo.get(m, ob.true_state)
-        for node, t in reversed(chain):
-            d = self._delta.get(t)
-            if d is None:
-                d = self.delta(t)
-            if bdd.var[d] == LEAF:
-                st = ob.state_and(st, bdd.value[d])
-            self._fixed_memo[node] = st
-        return st
 
     def delta(self, t: Term) -> int:
         """The MTBDD of successors of ``t`` after one letter (the letter is a real position)."""

@@ -360,7 +360,8 @@ class Obligations:
         key = a << 32 | b
         st = self._state_and.get(key)
         if st is None:
-            st = self._state_and[key] = self.state(self.conj(a, b))
+            n = self._literals(a, b, True) if a > TRUE else -1
+            st = self._state_and[key] = self.state(self.conj(a, b) if n < 0 else n)
         return st
 
     def state_or(self, x: State, y: State) -> State:
@@ -370,8 +371,53 @@ class Obligations:
         key = a << 32 | b
         st = self._state_or.get(key)
         if st is None:
-            st = self._state_or[key] = self.state(self.disj(a, b))
+            n = self._literals(a, b, False) if a > TRUE else -1
+            st = self._state_or[key] = self.state(self.disj(a, b) if n < 0 else n)
         return st
+
+    def _literals(self, a: int, b: int, conj: bool) -> int:
+        """``a & b`` (or ``a | b``) when both are literals of different variables, with the relation
+        of the two applied directly (and the result known simplified); -1 if they are not literals."""
+        lo, hi = self.lo, self.hi
+        if lo[a] + hi[a] != 1 or lo[b] + hi[b] != 1:  # a literal's children are false and true
+            return -1
+        v, u = self.var[a], self.var[b]
+        if v == u:
+            return -1
+        if self._lev[a] > self._lev[b]:
+            v, u, a, b = u, v, b, a
+        if not self._checked[v] >> u & 1:
+            self._relate_all(v, 1 << u)
+        pa, pb = hi[a], hi[b]  # 1 for a positive literal
+        low = 1 << u
+
+        def forced(value: int) -> int:  # what literal b is when literal a is `value`
+            i = 2 * v + (pa if value else 1 - pa)
+            if self._ones[i] & low:
+                return pb
+            if self._zeros[i] & low:
+                return 1 - pb
+            return -1
+
+        when_a, when_not_a = forced(1), forced(0)
+        if conj:
+            if when_a == 1:  # a -> b
+                return a
+            if when_not_a == 0:  # b -> a
+                return b
+            if when_a == 0:  # a -> !b
+                return FALSE
+            r = self.conj(a, b)
+        else:
+            if when_a == 1:
+                return b
+            if when_not_a == 0:
+                return a
+            if when_not_a == 1:  # !a -> b
+                return TRUE
+            r = self.disj(a, b)
+        self._simple.setdefault(r, r)
+        return r
 
 
 def _negation(terms: Terms, t: Term) -> Term:

@@ -96,3 +96,27 @@ def test_until_chain_states_stay_linear():
     states, _ = c._explore(derivs, derivs.ob.state_of(terms.from_formula(s.nnf(f))), 1000, f)
     assert len(states) == n + 1 == compile_dfa(text).num_states
     assert all(a.node != b.node for a, b in itertools.combinations(states, 2))
+
+
+def test_and_or_of_two_literal_states_agree_with_the_simplified_diagram():
+    """``state_and``/``state_or`` of two one-obligation states (the fast path) give the node that
+    simplifying the Boolean combination gives."""
+    terms, ob = _setup()
+    texts = [
+        "F b",
+        "F(a & F b)",
+        "b U c",
+        "a U (b U c)",
+        "c",
+        "X a",
+        "WX a",
+        "WX !a",
+        "G !a",
+        "F a",
+        "G(a -> F b)",
+    ]
+    lits = [terms.from_formula(s.nnf(parse(t))) for t in texts]
+    for p, q in itertools.product(lits, repeat=2):
+        x, y = ob.state_of(p), ob.state_of(q)
+        assert ob.state_and(x, y).node == ob.state_of(terms.and_((p, q))).node, (p, q)
+        assert ob.state_or(x, y).node == ob.state_of(terms.or_((p, q))).node, (p, q)
