@@ -561,9 +561,15 @@ class Interpreter:
             if not np.pronoun
         )
 
-    @staticmethod
-    def _is_way(args: list[Argument]) -> bool:
-        return any(np.head in ("way", "path", "route", "course") for a in args for np in a.phrases)
+    def _is_way(self, args: list[Argument]) -> bool:
+        """A way that does not say where it goes ("make your way to", "the shortest path to"); "the red path"
+        names a place by its colour."""
+        return any(
+            np.head in ("way", "path", "route", "course")
+            and not any(self.lexicon.is_colour(m) for m in np.modifiers)
+            for a in args
+            for np in a.phrases
+        )
 
     def _counted(self, c: Clause, cond: str, guards: list[str]) -> Meaning:
         mode, n = c.count

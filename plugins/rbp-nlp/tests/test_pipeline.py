@@ -96,6 +96,7 @@ CROWD = [
     ("go to red room and then green room", "F(red_room & F green_room)"),
     ("go through the green and to the blue", "F(green_room & F blue_room)"),
     ("go to the green room but do not go to yellow", "F green_room & G !yellow_room"),
+    ("never follow the red path to reach the blue room", "F blue_room & G !red_room"),
     ("go over towards the blue room and up through it to the green room", "F(blue_room & F green_room)"),
     (
         "enter into the room that is not green and continue through that room into the blue room",
