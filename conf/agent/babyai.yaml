@@ -7,3 +7,4 @@ options:
   text_dim: 128
   head_hidden: 64
   embedding_dim: 128
+  memory: 0         # >0: a GRU memory of that size after the embedding (the BabyAI agents are recurrent)

@@ -9,8 +9,13 @@ gamma: 0.99
 gae_lambda: 0.95
 clip_epsilon: 0.2
 entropy_coeff: 0.01
+# linear annealing over the first anneal_frames frames (null: algo.total_frames) to these values (null: constant)
+lr_final: null
+entropy_coeff_final: null
+anneal_frames: null
 critic_coeff: 0.5
 loss_critic_type: l2
 normalize_advantage: true
 max_grad_norm: 0.5
+recurrence: 16             # agents with memory: minibatches of chunks of this many consecutive frames
 collector_workers: 1       # >1: MultiSyncCollector with that many env processes

@@ -19,6 +19,7 @@ from rbplatform.agents.base import (
     AUTOMATON_KEY,
     ActorCritic,
     AgentError,
+    Memory,
     automaton_size,
     build_actor_critic,
     init_linear,
@@ -142,6 +143,7 @@ class BabyAINetwork(nn.Module):
         text_dim: int = 128,
         head_hidden: int = 64,
         embedding_dim: int = 128,
+        memory: int = 0,
     ):
         super().__init__()
         # the cells embedded in channels/2, one 2x2 convolution (7x7 -> 6x6), ReLU and a 2x2 max-pool, then
@@ -154,7 +156,8 @@ class BabyAINetwork(nn.Module):
         self.films = nn.ModuleList(FiLM(channels, text_dim) for _ in range(film_layers))
         self.project = nn.Sequential(nn.Flatten(), nn.Linear(channels * 9, embedding_dim), nn.ReLU())
         self.automaton_dim = automaton_dim
-        width = embedding_dim + automaton_dim
+        self.memory = Memory(embedding_dim, memory) if memory else None
+        width = (memory or embedding_dim) + automaton_dim
         self.actor = nn.Sequential(
             nn.Linear(width, head_hidden), nn.Tanh(), nn.Linear(head_hidden, n_actions)
         )
@@ -163,16 +166,26 @@ class BabyAINetwork(nn.Module):
         nn.init.orthogonal_(self.actor[-1].weight, gain=0.01)
         nn.init.orthogonal_(self.critic[-1].weight, gain=1.0)
 
-    def forward(self, image: torch.Tensor, mission: torch.Tensor, *automaton: torch.Tensor):
+    def forward(self, image: torch.Tensor, mission: torch.Tensor, *rest: torch.Tensor):
+        """``rest``: the automaton one-hot (with bolts), then the memory state and ``is_init``."""
         batch = image.shape[:-3]
         x = self.stem(image.reshape(-1, *image.shape[-3:]))
         text = self.text(mission.reshape(-1, mission.shape[-1]))
         for film in self.films:
             x = film(x, text)
         embedding = self.project(x)
-        if automaton:
-            embedding = torch.cat([embedding, automaton[0].reshape(-1, self.automaton_dim).float()], -1)
+        if self.memory is not None:
+            state, is_init = rest[-2:]
+            rest = rest[:-2]
+            next_state = self.memory(
+                embedding, state.reshape(-1, state.shape[-1]), is_init.reshape(-1), batch
+            )
+            embedding = next_state
+        if rest:
+            embedding = torch.cat([embedding, rest[0].reshape(-1, self.automaton_dim).float()], -1)
         logits, value = self.actor(embedding), self.critic(embedding)
+        if self.memory is not None:
+            return logits.reshape(*batch, -1), value.reshape(*batch, 1), next_state.reshape(*batch, -1)
         return logits.reshape(*batch, -1), value.reshape(*batch, 1)
 
 
@@ -200,9 +213,13 @@ def make_babyai_agent(
     text_dim: int = 128,
     head_hidden: int = 64,
     embedding_dim: int = 128,
+    memory: int = 0,
     vocab_size: int | None = None,
 ) -> ActorCritic:
-    """BabyAI-style FiLM actor-critic over ``image`` and ``mission`` (+ ``automaton_onehot`` if present)."""
+    """BabyAI-style FiLM actor-critic over ``image`` and ``mission`` (+ ``automaton_onehot`` if present).
+
+    ``memory > 0``: a GRU state of that size after the embedding, as the BabyAI agents' memory.
+    """
     missing = [k for k in ("image", "mission") if k not in observation_spec]
     if missing:
         raise AgentError(
@@ -220,6 +237,7 @@ def make_babyai_agent(
         text_dim=text_dim,
         head_hidden=head_hidden,
         embedding_dim=embedding_dim,
+        memory=memory,
     )
     in_keys = ["image", "mission"] + ([AUTOMATON_KEY] if a_dim else [])
-    return build_actor_critic(network, in_keys, action_spec)
+    return build_actor_critic(network, in_keys, action_spec, memory=memory)

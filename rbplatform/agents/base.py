@@ -2,19 +2,23 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import contextlib
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import torch
 from tensordict.nn import TensorDictModule
 from torch import nn
 from torch.distributions import Categorical
-from torchrl.data import Composite, TensorSpec
+from torchrl.data import Composite, TensorSpec, Unbounded
+from torchrl.envs import Compose, EnvBase, InitTracker, TensorDictPrimer, TransformedEnv
 from torchrl.modules import ProbabilisticActor, ValueOperator
 
 from rbplatform.errors import RbpError
 
 AUTOMATON_KEY = "automaton_onehot"
+MEMORY_KEY = "recurrent_state"  # a recurrent agent's state before this step's observation
+INIT_KEY = "is_init"  # torchrl's InitTracker: True on the first step of an episode
 
 
 class AgentError(RbpError):
@@ -32,9 +36,68 @@ class ActorCritic:
     policy: ProbabilisticActor
     value: ValueOperator
     network: nn.Module
+    memory: int = 0  # size of the recurrent state (0: a memoryless agent)
 
     def parameters(self):
         return self.network.parameters()
+
+    def wrap_env(self, env: EnvBase) -> EnvBase:
+        """``env`` with what the agent needs besides observations: for memory, its state and ``is_init``."""
+        return with_memory(env, self.memory)
+
+
+def with_memory(env: EnvBase, memory: int) -> EnvBase:
+    """``env`` carrying a recurrent state of ``memory`` floats (zeros at each reset) and ``is_init``."""
+    if not memory:
+        return env
+    primer = TensorDictPrimer({MEMORY_KEY: Unbounded(shape=(memory,))}, expand_specs=True)
+    return TransformedEnv(env, Compose(InitTracker(), primer))
+
+
+class Memory(nn.Module):
+    """A GRU cell over the frames' embeddings, the BabyAI agents' memory.
+
+    Step by step (collection, advantages) each frame reads the state stored with it, so any batch of frames
+    is one call. Inside :func:`unrolled` (the PPO loss) a batch is ``[chunks, L]`` consecutive frames of one
+    environment: the state is carried through the chunk from its first stored one, reset to zero where an
+    episode starts, and gradients flow through the L steps (truncated backpropagation through time).
+    """
+
+    def __init__(self, size_in: int, size: int):
+        super().__init__()
+        self.cell = nn.GRUCell(size_in, size)
+        self.unroll = False
+
+    def forward(
+        self, x: torch.Tensor, state: torch.Tensor, is_init: torch.Tensor, batch: torch.Size
+    ) -> torch.Tensor:
+        """``x [N, E]``, ``state [N, H]``, ``is_init [N]`` over the flattened ``batch``: the new states."""
+        if not self.unroll:
+            return self.cell(x, state)
+        if len(batch) < 2:
+            raise AgentError("an unrolled memory needs frames shaped [chunks, steps]")
+        steps = batch[-1]
+        x = x.reshape(-1, steps, x.shape[-1])
+        init = is_init.reshape(-1, steps, 1)
+        h = state.reshape(-1, steps, state.shape[-1])[:, 0]
+        out = []
+        for t in range(steps):
+            h = self.cell(x[:, t], torch.where(init[:, t], torch.zeros_like(h), h))
+            out.append(h)
+        return torch.stack(out, 1).reshape(-1, h.shape[-1])
+
+
+@contextlib.contextmanager
+def unrolled(network: nn.Module) -> Iterator[None]:
+    """Within the block the network's memories run over chunks of consecutive frames (:class:`Memory`)."""
+    memories = [m for m in network.modules() if isinstance(m, Memory)]
+    for m in memories:
+        m.unroll = True
+    try:
+        yield
+    finally:
+        for m in memories:
+            m.unroll = False
 
 
 class SharedForward(nn.Module):
@@ -51,12 +114,14 @@ class SharedForward(nn.Module):
         self.network = network
         self._memo: tuple[tuple[torch.Tensor, ...], tuple[int, ...], tuple[torch.Tensor, ...]] | None = None
         self._parameters_seen: tuple[torch.Tensor, ...] | None = None
+        self._memories = [m for m in network.modules() if isinstance(m, Memory)]
 
     def _versions(self, inputs: tuple[torch.Tensor, ...]) -> tuple[int, ...]:
         if self._parameters_seen is None:  # walking the module tree on every call costs more than the rest
             self._parameters_seen = tuple(self.network.parameters())
         return (
             torch.is_grad_enabled(),
+            *(m.unroll for m in self._memories),
             *(x._version for x in inputs),
             *(p._version for p in self._parameters_seen),
         )
@@ -77,22 +142,36 @@ class SharedForward(nn.Module):
 
 
 class _Head(nn.Module):
-    """Selects one output of a two-headed network: ``network(*x)[index]``."""
+    """Selects outputs of a multi-headed network: ``network(*x)[index]`` (a tuple of them for a tuple)."""
 
-    def __init__(self, shared: SharedForward, index: int):
+    def __init__(self, shared: SharedForward, index: int | tuple[int, ...]):
         super().__init__()
         self.shared = shared
         self.index = index
 
-    def forward(self, *inputs: torch.Tensor) -> torch.Tensor:
-        return self.shared(*inputs)[self.index]
+    def forward(self, *inputs: torch.Tensor) -> torch.Tensor | tuple[torch.Tensor, ...]:
+        outputs = self.shared(*inputs)
+        if isinstance(self.index, tuple):
+            return tuple(outputs[i] for i in self.index)
+        return outputs[self.index]
 
 
-def build_actor_critic(network: nn.Module, in_keys: Sequence[str], action_spec: TensorSpec) -> ActorCritic:
-    """Wrap ``network(*inputs) -> (logits, value)`` as a categorical torchrl policy and value operator."""
-    in_keys = list(in_keys)
+def build_actor_critic(
+    network: nn.Module, in_keys: Sequence[str], action_spec: TensorSpec, memory: int = 0
+) -> ActorCritic:
+    """Wrap ``network(*inputs) -> (logits, value)`` as a categorical torchrl policy and value operator.
+
+    With ``memory``, the network also reads ``recurrent_state`` and ``is_init`` (after ``in_keys``) and
+    returns the next state third, which the policy writes to ``("next", "recurrent_state")``.
+    """
+    in_keys = list(in_keys) + ([MEMORY_KEY, INIT_KEY] if memory else [])
     shared = SharedForward(network)
-    logits = TensorDictModule(_Head(shared, 0), in_keys=in_keys, out_keys=["logits"])
+    if memory:
+        logits = TensorDictModule(
+            _Head(shared, (0, 2)), in_keys=in_keys, out_keys=["logits", ("next", MEMORY_KEY)]
+        )
+    else:
+        logits = TensorDictModule(_Head(shared, 0), in_keys=in_keys, out_keys=["logits"])
     policy = ProbabilisticActor(
         logits,
         in_keys=["logits"],
@@ -105,7 +184,7 @@ def build_actor_critic(network: nn.Module, in_keys: Sequence[str], action_spec: 
         return_log_prob=True,
     )
     value = ValueOperator(_Head(shared, 1), in_keys=in_keys)
-    return ActorCritic(policy=policy, value=value, network=network)
+    return ActorCritic(policy=policy, value=value, network=network, memory=memory)
 
 
 def num_actions(action_spec: TensorSpec) -> int:

@@ -191,7 +191,7 @@ def evaluate(
     cfg: dict[str, Any], agent, setup, episodes: int, greedy: bool, seed: int, record: int = 0
 ) -> Evaluation:
     """Evaluate ``agent`` on fresh environments of ``cfg`` (seeded away from training)."""
-    env = setup.make_env(num_envs=min(cfg["env"]["num_envs"], max(episodes, 1)), seed=seed)
+    env = agent.wrap_env(setup.make_env(num_envs=min(cfg["env"]["num_envs"], max(episodes, 1)), seed=seed))
     try:
         return run_episodes(env, agent.policy, episodes, setup.bolt_names, greedy, record, _mission_words())
     finally:

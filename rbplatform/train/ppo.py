@@ -23,6 +23,8 @@ from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 from tqdm import tqdm
 
+from rbplatform.agents import ActorCritic
+from rbplatform.agents.base import unrolled, with_memory
 from rbplatform.train import checkpoint as ckpt
 from rbplatform.train.setup import Setup, build_agent, build_setup
 from rbplatform.train.stats import Episodes, EpisodeStats
@@ -74,8 +76,13 @@ def batch_metrics(
     return metrics
 
 
-def make_collector(cfg: dict[str, Any], setup: Setup, policy, frames: int, seed: int):
+def _agent_env(make_env: Callable[..., Any], memory: int, **kwargs: Any):
+    return with_memory(make_env(**kwargs), memory)
+
+
+def make_collector(cfg: dict[str, Any], setup: Setup, agent: ActorCritic, frames: int, seed: int):
     """One in-process collector, or ``algo.collector_workers`` synchronous worker processes."""
+    policy = agent.policy
     algo = cfg["algo"]
     workers = int(algo.get("collector_workers", 1))
     common = dict(
@@ -90,10 +97,20 @@ def make_collector(cfg: dict[str, Any], setup: Setup, policy, frames: int, seed:
         trust_policy=True,
     )
     if workers <= 1:
-        return Collector(setup.make_env(seed=seed), policy, **common)
+        return Collector(agent.wrap_env(setup.make_env(seed=seed)), policy, **common)
     per_worker = cfg["env"]["num_envs"] // workers
-    factories = [partial(setup.make_env, num_envs=per_worker, seed=seed + 1000 * i) for i in range(workers)]
+    factories = [
+        partial(_agent_env, setup.make_env, agent.memory, num_envs=per_worker, seed=seed + 1000 * i)
+        for i in range(workers)
+    ]
     return MultiSyncCollector(factories, policy, num_threads=1, cat_results=0, **common)
+
+
+def annealed(start: float, final: float | None, frames: int, over: int) -> float:
+    """Linear from ``start`` to ``final`` over the first ``over`` frames (``final=None``: constant)."""
+    if final is None or over <= 0:
+        return start
+    return start + (final - start) * min(frames / over, 1.0)
 
 
 def minibatch_keys(loss_module: ClipPPOLoss) -> list[Any]:
@@ -169,7 +186,7 @@ def train(
             ckpt.find(checkpoint_dir), frames, update, episodes_seen, history, None, setup, agent
         )
 
-    collector = make_collector(cfg, setup, agent.policy, remaining, seed + 7919 * update)
+    collector = make_collector(cfg, setup, agent, remaining, seed + 7919 * update)
     stats = EpisodeStats(len(setup.bolts))
     every = int(cfg["checkpoint"]["every"])
     bar = tqdm(total=total_frames, initial=frames, unit="frames", disable=not progress, dynamic_ncols=True)
@@ -193,21 +210,35 @@ def train(
             tracker.flush()  # save and this flush, the resumed run writes them from the checkpoint
         return path
 
+    anneal_over = int(algo.get("anneal_frames") or total_frames)
+
+    def set_schedules() -> None:
+        """Learning rate and entropy bonus for the coming update, from the frames seen so far."""
+        lr = annealed(algo["lr"], algo.get("lr_final"), frames, anneal_over)
+        for group in optimizer.param_groups:
+            group["lr"] = lr
+        entropy = annealed(algo["entropy_coeff"], algo.get("entropy_coeff_final"), frames, anneal_over)
+        loss_module.entropy_coeff.fill_(entropy)
+
     try:
         tick = time.perf_counter()
         for data in collector:
+            set_schedules()
             data = data.reshape(-1, data.shape[-1]) if data.ndim > 2 else data
             episodes = stats.update(data)
             batch_frames = data.numel()
 
             with torch.no_grad():
                 advantage(data)
-            flat = data.reshape(-1).select(*loss_keys)
+            # minibatches of frames; for an agent with memory, of chunks of consecutive frames of one env
+            chunk = int(algo["recurrence"]) if agent.memory else 1
+            flat = (data.reshape(-1, chunk) if chunk > 1 else data.reshape(-1)).select(*loss_keys)
             terms: dict[str, list[torch.Tensor]] = {}
             grad_norms = []
             for _ in range(algo["epochs"]):
-                for idx in torch.randperm(batch_frames).split(algo["minibatch_size"]):
-                    loss_td = loss_module(flat[idx])
+                for idx in torch.randperm(flat.shape[0]).split(algo["minibatch_size"] // chunk):
+                    with unrolled(agent.network):
+                        loss_td = loss_module(flat[idx])
                     loss = loss_td["loss_objective"] + loss_td["loss_critic"] + loss_td["loss_entropy"]
                     optimizer.zero_grad(set_to_none=True)
                     loss.backward()
@@ -235,6 +266,8 @@ def train(
                 "train/fps": batch_frames / (now - tick),
                 "train/episodes": float(episodes_seen),
                 "train/grad_norm": torch.stack(grad_norms).mean().item(),
+                "train/lr": optimizer.param_groups[0]["lr"],
+                "train/entropy_coeff": float(loss_module.entropy_coeff),
                 **{f"train/{k}": torch.stack(v).mean().item() for k, v in terms.items()},
                 **batch_metrics(episodes, setup.bolt_names, setup.count_possible),
             }

@@ -229,3 +229,44 @@ def test_minibatches_carry_what_the_loss_reads_and_give_the_same_loss(make_cfg):
     full, cut = loss(flat[idx]), loss(flat.select(*keys)[idx])
     for term in ("loss_objective", "loss_critic", "loss_entropy"):
         assert torch.equal(full[term], cut[term])
+
+
+def test_memory_unrolled_over_chunks_recomputes_what_the_collector_sampled(make_cfg):
+    """The loss sees the policy the collector ran: resets inside chunks, states carried across chunks."""
+    from torchrl.collectors import Collector
+    from torchrl.envs.utils import ExplorationType
+
+    from rbplatform.agents.base import MEMORY_KEY, unrolled
+    from rbplatform.train.config import resolve
+    from rbplatform.train.setup import build_agent, build_setup
+
+    cfg = resolve(
+        make_cfg(
+            "experiment=open_box", "agent.options.memory=8", "env.num_envs=4", "+env.options.max_steps=7"
+        )
+    )
+    setup = build_setup(cfg)
+    agent = build_agent(cfg, setup.make_env(num_envs=1, seed=0))
+    env = agent.wrap_env(setup.make_env(seed=0))
+    collector = Collector(
+        env,
+        agent.policy,
+        frames_per_batch=4 * 24,
+        total_frames=4 * 24,
+        exploration_type=ExplorationType.RANDOM,
+    )
+    data = next(iter(collector))
+    collector.shutdown()
+    init = data["is_init"].squeeze(-1)
+    assert init[:, 1:].any()  # episodes started inside the batch (max_steps=7)
+    assert (data[MEMORY_KEY][init] == 0).all() and data[MEMORY_KEY][~init].abs().sum() > 0
+    chunks = data.reshape(-1, 6)  # 4 chunks of 6 consecutive frames per env
+    with unrolled(agent.network):
+        dist = agent.policy.get_dist(chunks.clone())
+    assert torch.allclose(dist.log_prob(chunks["action"]), chunks["action_log_prob"], atol=1e-5)
+    # and the unroll really carries the state: from zeros at every chunk start the result differs
+    zeroed = chunks.clone()
+    zeroed[MEMORY_KEY] = torch.zeros_like(zeroed[MEMORY_KEY])
+    with unrolled(agent.network):
+        other = agent.policy.get_dist(zeroed).log_prob(chunks["action"])
+    assert not torch.allclose(other, chunks["action_log_prob"], atol=1e-5)
