@@ -24,6 +24,7 @@ torch.set_num_threads(1)
 
 ROOT = Path(__file__).resolve().parents[1]
 CLEANUP = ROOT / ".." / "shared" / "data" / "nl2ltl" / "gopalan18_cleanup_human.jsonl"
+CLEANUP_VOCABULARY = ROOT / "plugins" / "rbp-nlp" / "eval" / "cleanup_vocabulary.json"
 
 LOAD = (
     "import time, torch; torch.set_num_threads(1); t0 = time.perf_counter(); "
@@ -36,11 +37,16 @@ def sentences() -> list[tuple[str, object]]:
     from rbp_babyai.dataset import babyai_levels, build
     from rbp_babyai.vocabulary import VOCABULARY
     from rbplatform.evaluation import Example, dataset_vocabulary
+    from rbplatform.vocabulary import Vocabulary
 
     out: list[tuple[str, object]] = [(r["nl"], VOCABULARY) for r in build(babyai_levels(), seeds=2)]
     if CLEANUP.is_file():
         rows = [json.loads(x) for x in CLEANUP.read_text().splitlines() if x.strip()][::7]
-        vocab = dataset_vocabulary([Example(r["nl"], r["ltl_std"]) for r in rows])
+        vocab = (
+            Vocabulary.from_file(CLEANUP_VOCABULARY)
+            if CLEANUP_VOCABULARY.is_file()
+            else dataset_vocabulary([Example(r["nl"], r["ltl_std"]) for r in rows])
+        )
         out += [(r["nl"], vocab) for r in rows]
     return out
 
