@@ -174,10 +174,8 @@ class _Derivatives:
         ob = self.ob
         v, lo, hi = ob.var[n], ob.lo[n], ob.hi[n]
         # δ(!v) is the pointwise complement of δ(v): the cases with a constant child need one of them
-        if lo == FALSE:
-            r = self.conj(self.delta(ob.pos[v]), self.delta_node(hi))
-        elif hi == FALSE:
-            r = self.conj(self.delta(ob.neg[v]), self.delta_node(lo))
+        if lo == FALSE or hi == FALSE:
+            r = self._delta_chain(n)
         elif hi == TRUE:
             r = self.disj(self.delta(ob.pos[v]), self.delta_node(lo))
         elif lo == TRUE:
@@ -189,6 +187,38 @@ class _Derivatives:
             )
         self._delta_node[n] = r
         return r
+
+    def _delta_chain(self, n: int) -> int:
+        """``δ`` of a node whose top is a conjunction of literals (nodes with one false child).
+
+        The literals whose derivative reads the letter come first in the variable order; their
+        derivatives are folded from the top (so states that share such literals share the folds, by
+        the memo of ``conj``), the rest from the bottom (:meth:`delta_node`, memoized per node, so
+        states that share a suffix of letter-independent obligations share its successor)."""
+        ob, var = self.ob, self.bdd.var
+        r, m = self.tt, n
+        while True:
+            lo, hi = ob.lo[m], ob.hi[m]
+            if lo == FALSE:
+                t, below = ob.pos[ob.var[m]], hi
+            elif hi == FALSE:
+                t, below = ob.neg[ob.var[m]], lo
+            else:
+                break
+            d = self._delta.get(t)
+            if d is None:
+                d = self.delta(t)
+            if var[d] == LEAF:
+                if m == n:  # a letter-independent literal on top: fold from the bottom
+                    return self.conj(d, self.delta_node(below))
+                break
+            r = self.conj(r, d)
+            if r == self.ff:
+                return r
+            m = below
+            if m == TRUE:
+                return r
+        return self.conj(r, self.delta_node(m))
 
     def delta(self, t: Term) -> int:
         """The MTBDD of successors of ``t`` after one letter (the letter is a real position)."""
