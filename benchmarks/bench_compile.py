@@ -2,7 +2,8 @@
 
     .venv/bin/python benchmarks/bench_compile.py [--repeats 3] [--quick] [--docs]
 
-For each family and n it times, on the same machine and one after the other:
+For each family and n it times, on the same machine (ours and MONA round-robin: each round runs every
+cell once with ours, and in ``--repeats`` of the rounds once with MONA, so that both see the same load):
 
 * ``ours``: ``rbplatform.logic.compile_dfa(text)`` (parsing included), in a fresh worker process per
   repeat so that no cache survives from one repeat to the next;
@@ -129,44 +130,38 @@ def _worker_main(kind: str) -> None:
 # The three contenders
 
 
-def time_ours(cells: list[dict], repeats: int, timeout: float) -> list[dict]:
-    """Per cell: the runs (one per fresh worker process) and states, or the first error."""
-    results: list[dict] = [{"runs": []} for _ in cells]
+def ours_round(jobs: list[dict], results: list[dict], timeout: float) -> None:
+    """One run of every cell in one fresh worker process; appends to ``results`` (or records the error)."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    for _ in range(repeats):
-        skip = [i for i, r in enumerate(results) if "error" in r]
-        job = json.dumps({"cells": cells, "skip": skip, "timeout": timeout})
-        done = subprocess.run(
-            [sys.executable, __file__, "--worker", "ours"],
-            input=job,
-            capture_output=True,
-            text=True,
-            env=env,
-            check=False,
-        )
-        if done.returncode != 0:
-            raise SystemExit(f"the compiler's worker failed:\n{done.stderr[-3000:]}")
-        for result, out in zip(results, json.loads(done.stdout), strict=True):
-            if "error" in out:
-                if "error" not in result:
-                    result.update({k: v for k, v in out.items()})
-            else:
-                result["runs"].append(out["seconds"])
-                result["states"] = out["states"]
-    return results
+    skip = [i for i, r in enumerate(results) if "error" in r]
+    job = json.dumps({"cells": jobs, "skip": skip, "timeout": timeout})
+    done = subprocess.run(
+        [sys.executable, __file__, "--worker", "ours"],
+        input=job,
+        capture_output=True,
+        text=True,
+        env=env,
+        check=False,
+    )
+    if done.returncode != 0:
+        raise SystemExit(f"the compiler's worker failed:\n{done.stderr[-3000:]}")
+    for result, out in zip(results, json.loads(done.stdout), strict=True):
+        if "error" in out:
+            if "error" not in result:
+                result.update({k: v for k, v in out.items()})
+        else:
+            result["runs"].append(out["seconds"])
+            result["states"] = out["states"]
 
 
-def time_mona(texts: list[str], repeats: int, timeout: float) -> dict:
-    programs = [mona_program(text) for text in texts]
-    runs = []
+def mona_once(programs: list[str], result: dict, timeout: float) -> bool:
+    """One MONA run over a cell's programs (times summed) appended to ``result``; False on a timeout."""
     try:
-        for _ in range(repeats):
-            runs.append(sum(run_mona(program, timeout=timeout)[1] for program in programs))
-            if runs[-1] > 5.0:
-                break
+        result["runs"].append(sum(run_mona(program, timeout=timeout)[1] for program in programs))
     except MonaTimeout:
-        return {"runs": runs, "error": f"timeout ({timeout:g} s)", "limit_s": timeout}
-    return {"runs": runs}
+        result.update({"error": f"timeout ({timeout:g} s)", "limit_s": timeout})
+        return False
+    return True
 
 
 def time_ltlf2dfa(texts: list[str], repeats: int, package_copy: Path, timeout: float) -> dict:
@@ -220,26 +215,41 @@ def median(runs: list[float]) -> float | None:
 
 
 def run(args) -> dict:
+    """Ours and MONA round-robin (a round: every cell once with each), then ltlf2dfa per cell."""
     load_at_start = os.getloadavg()
     cells = cells_to_run(args.quick)
     jobs = [{"family": c["family"], "texts": [gen.to_ours(t) for t in c["trees"]]} for c in cells]
-    ours = time_ours(jobs, args.repeats + EXTRA_OURS, args.timeout)  # ours is cheap: more repeats
-    given_up: dict[tuple[str, str], bool] = {}
+    programs = [[mona_program(gen.to_ltlf2dfa(t)) for t in c["trees"]] for c in cells]
+    ours: list[dict] = [{"runs": []} for _ in cells]
+    mona: list[dict] = [{"runs": []} for _ in cells]
+    rounds = args.repeats + EXTRA_OURS  # ours is cheap: more repeats
+    # MONA's repeats spread over the rounds (the first and the last included)
+    mona_rounds = {round(i * (rounds - 1) / max(1, args.repeats - 1)) for i in range(args.repeats)}
+    mona_gave_up: set[str] = set()
+    for r in range(rounds):
+        ours_round(jobs, ours, args.timeout)
+        if r not in mona_rounds:
+            continue
+        for cell, result, progs in zip(cells, mona, programs, strict=True):
+            if "error" in result or (result["runs"] and result["runs"][-1] > 5.0):
+                continue  # failed, or slow enough that one run is enough
+            if cell["family"] in mona_gave_up:
+                result["error"] = SKIPPED
+            elif not mona_once(progs, result, args.timeout):
+                mona_gave_up.add(cell["family"])
+        print(f"round {r + 1}/{rounds} done, load {os.getloadavg()[0]:.1f}", file=sys.stderr, flush=True)
+    given_up: set[str] = set()
     with tempfile.TemporaryDirectory(prefix="rbp-bench-ltlf2dfa-") as tmp:
         package_copy = _copy_ltlf2dfa(Path(tmp))
-        for cell, mine in zip(cells, ours, strict=True):
-            texts = [gen.to_ltlf2dfa(t) for t in cell["trees"]]
-            cell["ours"] = mine
-            for tool in ("mona", "ltlf2dfa"):
-                if given_up.get((cell["family"], tool)):
-                    cell[tool] = {"runs": [], "error": SKIPPED}
-                    continue
-                if tool == "mona":
-                    cell[tool] = time_mona(texts, args.repeats, args.timeout)
-                else:
-                    cell[tool] = time_ltlf2dfa(texts, args.repeats, package_copy, args.timeout)
-                if cell[tool].get("error", "").startswith("timeout"):
-                    given_up[(cell["family"], tool)] = True
+        for cell, mine, theirs in zip(cells, ours, mona, strict=True):
+            cell["ours"], cell["mona"] = mine, theirs
+            if cell["family"] in given_up:
+                cell["ltlf2dfa"] = {"runs": [], "error": SKIPPED}
+            else:
+                texts = [gen.to_ltlf2dfa(t) for t in cell["trees"]]
+                cell["ltlf2dfa"] = time_ltlf2dfa(texts, args.repeats, package_copy, args.timeout)
+                if cell["ltlf2dfa"].get("error", "").startswith("timeout"):
+                    given_up.add(cell["family"])
             print(_row(cell), file=sys.stderr, flush=True)
     for cell in cells:
         cell["formula"] = gen.to_ours(cell["trees"][0]) if cell["formulas"] == 1 else None
@@ -348,9 +358,10 @@ def summary(results: dict) -> list[str]:
 
 NOTES = """\
 The two cores are shared with other developers' processes while this ran (builds, tests, training), so
-absolute times are noisy; the three contenders ran one after the other on the same formulas in the same
-run, and the ratios are the numbers to read. Times are medians: {repeats_ours} repeats for ours, up to
-{repeats} for the others (one run once a run took over 5 s).
+absolute times are noisy; ours and MONA ran round-robin on the same formulas in the same run (each round
+times every row once with ours and, in {repeats} of the {repeats_ours} rounds spread over the run, once
+with MONA), ltlf2dfa after them, and the ratios are the numbers to read. Times are medians:
+{repeats_ours} repeats for ours, up to {repeats} for the others (one run once a run took over 5 s).
 
 - `ours`: `rbplatform.logic.compile_dfa(text)` (parse, derivatives, minimization), in a fresh process
   per repeat (no cache survives), after one warm-up compile of an unrelated formula, with a garbage
