@@ -1,14 +1,16 @@
 """End-to-end PPO on BabyAI: rbplatform (torchrl) against torch-ac, and sample efficiency to 99% success.
 
     .venv/bin/python benchmarks/bench_ppo.py fps                  # frames/s, ours vs torch-ac, same run
-    .venv/bin/python benchmarks/bench_ppo.py sample --seeds 0 1 2 # episodes to 99% on GoToRedBallGrey
+    .venv/bin/python benchmarks/bench_ppo.py sample --seeds 0 1 2 --override agent.options.memory=128
 
 ``fps``: both train BabyAI-GoToRedBall-v0 with the same PPO budget per update — 16 environments × 128
 steps = 2,048 frames, 4 epochs of 256-frame minibatches — for ``--updates`` updates after one warm-up
 update, alternating rounds; torch-ac with its ParallelEnv of 16 processes (its default, as its users run
 it) and the MiniGrid CNN of rl-starter-files (re-implemented here: conv 16-32-64 with 2×2 kernels, 64-unit
-tanh heads, no memory, no text); ours with its default BabyAI FiLM agent, which also reads the instruction,
-in the training process and (``rbplatform-2proc``) with two ``MultiSyncCollector`` worker processes.
+tanh heads, no memory, no text). Ours (``--ours``, each an agent plugin, ``:N`` for N env worker processes
+of the batched BabyAI env): ``minigrid``, the same CNN (``rbplatform.agents.minigrid``), so both run the
+same network and the same PPO work; ``babyai``, our default BabyAI FiLM agent, which also reads the
+instruction (≈ 10× the CNN's multiply-adds per frame).
 
 ``sample``: ours on BabyAI-GoToRedBallGrey-v0 until the success rate over the last 1,000 episodes reaches
 99% (and 95%), per seed; prints the episode counts and their median.
@@ -51,7 +53,7 @@ def ours_fps(env_id: str, updates: int, seed: int, agent: str, workers: int = 1)
     cfg = compose(
         [
             f"agent={agent}",
-            f"algo.collector_workers={workers}",
+            f"++env.options.workers={workers}",
             f"env.id={env_id}",
             f"seed={seed}",
             f"algo.total_frames={2048 * (updates + 1)}",
@@ -66,7 +68,8 @@ def ours_fps(env_id: str, updates: int, seed: int, agent: str, workers: int = 1)
 
 
 # -- torch-ac -----------------------------------------------------------------------------------------
-def torch_ac_fps(env_id: str, updates: int, seed: int) -> float:
+def torch_ac_algo(env_id: str, seed: int):
+    """torch-ac's PPO with its defaults (as rl-starter-files runs it) on 16 processes, the MiniGrid CNN."""
     import gymnasium as gym
     import minigrid  # noqa: F401
     import torch_ac
@@ -98,13 +101,14 @@ def torch_ac_fps(env_id: str, updates: int, seed: int) -> float:
         images = torch.tensor(np.array([o["image"] for o in obss]), dtype=torch.float)
         return torch_ac.DictList({"image": images})
 
+    torch.manual_seed(seed)
     envs = []
     for i in range(16):
         env = gym.make(env_id)
         env.reset(seed=seed + 10_000 * i)
         envs.append(env)
     model = MiniGridCNN(envs[0].action_space.n)
-    algo = torch_ac.PPOAlgo(
+    return torch_ac.PPOAlgo(
         envs,
         model,
         torch.device("cpu"),
@@ -122,13 +126,21 @@ def torch_ac_fps(env_id: str, updates: int, seed: int) -> float:
         256,
         preprocess,
     )
+
+
+def _close_torch_ac(algo) -> None:
+    for local in algo.env.locals:  # its workers are daemons; close the pipes so they exit now
+        local.close()
+
+
+def torch_ac_fps(env_id: str, updates: int, seed: int) -> float:
+    algo = torch_ac_algo(env_id, seed)
     marks = []
     for _ in range(updates + 1):
         exps, _ = algo.collect_experiences()
         algo.update_parameters(exps)
         marks.append(time.perf_counter())
-    for local in algo.env.locals:  # its workers are daemons; close the pipes so they exit now
-        local.close()
+    _close_torch_ac(algo)
     return 2048 * (len(marks) - 1) / (marks[-1] - marks[0])
 
 
@@ -163,6 +175,55 @@ def run_fps(args) -> None:
 
 
 # -- sample efficiency --------------------------------------------------------------------------------
+class RollingSuccess:
+    """Episodes until the success rate over the last 1,000 episodes first reaches 95% and 99%."""
+
+    def __init__(self, label: str):
+        self.label = label
+        self.window: deque[bool] = deque(maxlen=1000)
+        self.seen = {"episodes": 0, "frames": 0, "to_95": None, "to_99": None, "frames_to_99": None}
+
+    def add(self, successes: list[bool], frames: int) -> bool:
+        """Record one batch; True once 99% is reached."""
+        seen, window = self.seen, self.window
+        for s in successes:
+            window.append(bool(s))
+            seen["episodes"] += 1
+            rate = sum(window) / len(window)
+            if len(window) == 1000 and seen["to_95"] is None and rate >= 0.95:
+                seen["to_95"] = seen["episodes"]
+            if len(window) == 1000 and seen["to_99"] is None and rate >= 0.99:
+                seen["to_99"] = seen["episodes"]
+        seen["frames"] += frames
+        if seen["frames"] % (frames * 10) == 0:
+            print(
+                f"  {self.label}: {seen['frames']} frames, {seen['episodes']} episodes, rolling success "
+                f"{self.rate:.3f}",
+                file=sys.stderr,
+                flush=True,
+            )
+        if seen["to_99"] and seen["frames_to_99"] is None:
+            seen["frames_to_99"] = seen["frames"]
+        return seen["to_99"] is not None
+
+    @property
+    def rate(self) -> float:
+        return sum(self.window) / max(len(self.window), 1)
+
+
+def torch_ac_episodes_to(env_id: str, seed: int, max_frames: int) -> dict:
+    algo = torch_ac_algo(env_id, seed)
+    track = RollingSuccess(f"torch-ac seed {seed}")
+    start = time.perf_counter()
+    while track.seen["frames"] < max_frames:
+        exps, logs = algo.collect_experiences()
+        algo.update_parameters(exps)
+        if track.add([r > 0 for r in logs["return_per_episode"]], logs["num_frames"]):
+            break
+    _close_torch_ac(algo)
+    return {**track.seen, "seconds": round(time.perf_counter() - start), "final_rolling_success": track.rate}
+
+
 def episodes_to(env_id: str, seed: int, max_frames: int, extra: list[str]) -> dict:
     from rbplatform.train.ppo import train
 
@@ -177,42 +238,20 @@ def episodes_to(env_id: str, seed: int, max_frames: int, extra: list[str]) -> di
         ]
     )
     fpb = int(cfg["algo"]["frames_per_batch"])
-    window: deque[bool] = deque(maxlen=1000)
-    seen = {"episodes": 0, "frames": 0, "to_95": None, "to_99": None, "frames_to_99": None}
+    track = RollingSuccess(f"seed {seed}")
     start = time.perf_counter()
-
-    def on_batch(episodes, metrics):
-        for s in episodes.success.tolist():
-            window.append(bool(s))
-            seen["episodes"] += 1
-            rate = sum(window) / len(window)
-            if len(window) == 1000 and seen["to_95"] is None and rate >= 0.95:
-                seen["to_95"] = seen["episodes"]
-            if len(window) == 1000 and seen["to_99"] is None and rate >= 0.99:
-                seen["to_99"] = seen["episodes"]
-        seen["frames"] += fpb
-        if seen["frames"] % (fpb * 10) == 0:
-            print(
-                f"  seed {seed}: {seen['frames']} frames, {seen['episodes']} episodes, rolling success "
-                f"{sum(window) / max(len(window), 1):.3f}",
-                file=sys.stderr,
-                flush=True,
-            )
-        if seen["to_99"] and seen["frames_to_99"] is None:
-            seen["frames_to_99"] = seen["frames"]
-        return seen["to_99"] is not None
-
     out = Path(os.environ.get("TMPDIR", "/tmp")) / f"bench_ppo_se_{os.getpid()}_{seed}"
-    train(cfg, out, on_batch=on_batch, progress=False)
-    seen["seconds"] = round(time.perf_counter() - start)
-    seen["final_rolling_success"] = sum(window) / max(len(window), 1)
-    return seen
+    train(cfg, out, on_batch=lambda episodes, _: track.add(episodes.success.tolist(), fpb), progress=False)
+    return {**track.seen, "seconds": round(time.perf_counter() - start), "final_rolling_success": track.rate}
 
 
 def run_sample(args) -> None:
     rows = []
     for seed in args.seeds:
-        row = {"seed": seed, **episodes_to(args.env, seed, args.max_frames, args.override)}
+        if args.torch_ac:
+            row = {"seed": seed, "ref": "torch-ac", **torch_ac_episodes_to(args.env, seed, args.max_frames)}
+        else:
+            row = {"seed": seed, **episodes_to(args.env, seed, args.max_frames, args.override)}
         rows.append(row)
         print(json.dumps(row), flush=True)
     reached = [r["to_99"] for r in rows if r["to_99"] is not None]
@@ -246,6 +285,7 @@ def main() -> int:
     s.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     s.add_argument("--max-frames", type=int, default=1_000_000)
     s.add_argument("--override", nargs="*", default=[], help="extra Hydra overrides for our runs")
+    s.add_argument("--torch-ac", action="store_true", help="measure torch-ac (its defaults) instead of ours")
     args = parser.parse_args()
     run_fps(args) if args.mode == "fps" else run_sample(args)
     return 0
