@@ -389,17 +389,12 @@ class Obligations:
         if not self._checked[v] >> u & 1:
             self._relate_all(v, 1 << u)
         pa, pb = hi[a], hi[b]  # 1 for a positive literal
-        low = 1 << u
-
-        def forced(value: int) -> int:  # what literal b is when literal a is `value`
-            i = 2 * v + (pa if value else 1 - pa)
-            if self._ones[i] & low:
-                return pb
-            if self._zeros[i] & low:
-                return 1 - pb
-            return -1
-
-        when_a, when_not_a = forced(1), forced(0)
+        low, i = 1 << u, 2 * v + pa  # the masks of v at the value that makes literal a true
+        j = i ^ 1  # ... and false
+        ones, zeros = self._ones, self._zeros
+        # what literal b is when literal a is true, and when it is false (-1: not known)
+        when_a = pb if ones[i] & low else 1 - pb if zeros[i] & low else -1
+        when_not_a = pb if ones[j] & low else 1 - pb if zeros[j] & low else -1
         if conj:
             if when_a == 1:  # a -> b
                 return a
