@@ -8,6 +8,7 @@ run ``epochs`` passes of minibatch updates, log the batch's metrics, checkpoint 
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -237,7 +238,7 @@ def train(
             grad_norms = []
             for _ in range(algo["epochs"]):
                 for idx in torch.randperm(flat.shape[0]).split(algo["minibatch_size"] // chunk):
-                    with unrolled(agent.network):
+                    with unrolled(agent.network) if agent.memory else contextlib.nullcontext():
                         loss_td = loss_module(flat[idx])
                     loss = loss_td["loss_objective"] + loss_td["loss_critic"] + loss_td["loss_entropy"]
                     optimizer.zero_grad(set_to_none=True)
