@@ -107,7 +107,7 @@ class Obligations:
             v = len(self.pos)
             # variables are ordered by the first atom their term reads (then by age), so that a
             # state's diagram tests them roughly in the order of their derivatives' atoms
-            self.level.append(min(self._first_atom(t), self._first_atom(n)) << 20 | v)
+            self.level.append(min(self._first_atom(t), self._first_atom(n)) << 32 | v)
             self.pos.append(t)
             self.neg.append(n)
             self._checked.append(0)
