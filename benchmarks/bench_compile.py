@@ -434,6 +434,7 @@ def main() -> None:
     print("\n".join(summary(results)))
     if args.docs:
         command = ".venv/bin/python benchmarks/bench_compile.py" + (" --quick" if args.quick else "")
+        command += f" --repeats {args.repeats}" if args.repeats != 3 else ""
         write_docs(results, markdown, command + " --docs")
 
 

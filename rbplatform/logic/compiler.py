@@ -3,17 +3,20 @@
 The construction is formula progression (derivatives) over a symbolic alphabet:
 
 1. The formula is put in negation normal form and interned as a :class:`~rbplatform.logic.terms.Term`;
-   that term is the initial state. A state is a term to be satisfied by the rest of the trace, read from
-   its first position — the end position if the rest is empty — so a state accepts iff ``term.end``.
-2. The derivative ``δ(t)`` of a state is a multi-terminal BDD over the atoms (:mod:`.mtbdd`) whose leaves
-   are the successor states: ``δ(a)`` tests ``a``; ``δ(X φ) = φ & !end``; ``δ(WX φ) = φ | end``;
+   its state is the initial state. A state (:mod:`.obligations`) is a Boolean combination of
+   *obligations* — non-Boolean terms to be satisfied by the rest of the trace, read from its first
+   position, the end position if the rest is empty — kept as a BDD over obligation variables and
+   simplified by known implications between them; a state accepts iff it holds at the end.
+2. The derivative ``δ(t)`` of an obligation is a multi-terminal BDD over the atoms (:mod:`.mtbdd`) whose
+   leaves are the successor states: ``δ(a)`` tests ``a``; ``δ(X φ) = φ & !end``; ``δ(WX φ) = φ | end``;
    ``δ(last) = end``; ``δ(F φ) = δ(φ) | F φ``; ``δ(φ U ψ) = δ(ψ) | (δ(φ) & φ U ψ)``; the duals alike; and
    for LDLf ``δ(<ψ>φ) = ψ ? φ : false`` for a propositional step, ``δ(<ψ?>φ) = δ(ψ) & δ(φ)``,
    ``δ(<ρ;σ>φ) = δ(<ρ><σ>φ)``, ``δ(<ρ+σ>φ) = δ(<ρ>φ) | δ(<σ>φ)`` and
    ``δ(<ρ*>φ) = δ(φ) | δ(<ρ>mark(<ρ*>φ))`` where a mark reached without reading a letter is false
-   (true under ``[ρ*]``): the least/greatest fixpoints of De Giacomo & Vardi (2013). ``&``/``|`` of
-   leaves are canonical (sorted, flattened, subsumption), and every ``δ`` is memoized per term, so states
-   share their BDD nodes.
+   (true under ``[ρ*]``): the least/greatest fixpoints of De Giacomo & Vardi (2013). A state's
+   derivative follows its BDD, ``δ(v ? hi : lo) = δ(v) & δ(hi) | δ(!v) & δ(lo)``; ``&``/``|`` of leaves
+   are the states' BDD operations, and every ``δ`` is memoized (per term, per BDD node), so states share
+   their work.
 3. States are explored breadth first; ``max_states`` bounds them.
 4. Moore's partition refinement runs on the BDDs: a state's signature is its BDD with every leaf
    replaced by the leaf's current block, reduced and hash-consed — equal signatures are equal functions
