@@ -191,10 +191,14 @@ class Obligations:
             la, lb = lev[a], lev[b]
             if la == lb:
                 r = self.mk(self.var[a], self.conj(lo[a], lo[b]), self.conj(hi[a], hi[b]))
-            elif la < lb:
-                r = self.mk(self.var[a], self.conj(lo[a], b), self.conj(hi[a], b))
             else:
-                r = self.mk(self.var[b], self.conj(a, lo[b]), self.conj(a, hi[b]))
+                if la > lb:
+                    a, b = b, a
+                # a's children against b; a terminal child needs no call (false, or b itself)
+                x, y = lo[a], hi[a]
+                x = b if x == TRUE else x if x == FALSE else self.conj(x, b)
+                y = b if y == TRUE else y if y == FALSE else self.conj(y, b)
+                r = self.mk(self.var[a], x, y)
             self._and[key] = r
         return r
 
@@ -214,10 +218,13 @@ class Obligations:
             la, lb = lev[a], lev[b]
             if la == lb:
                 r = self.mk(self.var[a], self.disj(lo[a], lo[b]), self.disj(hi[a], hi[b]))
-            elif la < lb:
-                r = self.mk(self.var[a], self.disj(lo[a], b), self.disj(hi[a], b))
             else:
-                r = self.mk(self.var[b], self.disj(a, lo[b]), self.disj(a, hi[b]))
+                if la > lb:
+                    a, b = b, a
+                x, y = lo[a], hi[a]  # a terminal child needs no call (true, or b itself)
+                x = b if x == FALSE else x if x == TRUE else self.disj(x, b)
+                y = b if y == FALSE else y if y == TRUE else self.disj(y, b)
+                r = self.mk(self.var[a], x, y)
             self._or[key] = r
         return r
 
@@ -233,8 +240,14 @@ class Obligations:
         r = self._simple.get(n)
         if r is not None:
             return r
-        v = self.var[n]
-        lo, hi = self.simplify(self.lo[n]), self.simplify(self.hi[n])
+        v, lo, hi = self.var[n], self.lo[n], self.hi[n]
+        simple = self._simple
+        lo = simple.get(lo, -1)
+        if lo < 0:
+            lo = self.simplify(self.lo[n])
+        hi = simple.get(hi, -1)
+        if hi < 0:
+            hi = self.simplify(self.hi[n])
         below = self.support[lo] | self.support[hi]
         if below & ~self._checked[v]:
             self._relate_all(v, below)
