@@ -67,6 +67,7 @@ def test_babyai_run_from_english_logs_metrics_and_artifacts(make_cfg, store, tmp
         "eval.gif_episodes=1",
         "translator=cfg",
         "bolt.specs=[{name: box, sentence: 'go to a box'}]",
+        "agent.options.memory=16",  # the recurrent path too: chunked minibatches, the primed evaluation env
     )
     evaluation = run(cfg)
     client, r = only_run(store)
@@ -82,6 +83,7 @@ def test_babyai_run_from_english_logs_metrics_and_artifacts(make_cfg, store, tmp
         "train/loss_objective",
         "train/loss_critic",
         "train/loss_entropy",
+        "train/lr",
         "train/bolt_box_possible",
         "eval/success_rate",
         "eval/success_rate_ci_low",
