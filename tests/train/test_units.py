@@ -270,3 +270,37 @@ def test_memory_unrolled_over_chunks_recomputes_what_the_collector_sampled(make_
     with unrolled(agent.network):
         other = agent.policy.get_dist(zeroed).log_prob(chunks["action"])
     assert not torch.allclose(other, chunks["action_log_prob"], atol=1e-5)
+
+
+def test_annealing_is_linear_in_frames_and_reaches_the_final_value():
+    from rbplatform.train.ppo import annealed
+
+    assert annealed(1e-3, None, 5_000, 10_000) == 1e-3  # no final value: constant
+    assert annealed(1e-3, 0.0, 0, 10_000) == 1e-3
+    assert annealed(1e-3, 0.0, 5_000, 10_000) == pytest.approx(5e-4)
+    assert annealed(0.01, 0.002, 20_000, 10_000) == pytest.approx(0.002)  # held after anneal_frames
+
+
+def test_training_applies_the_schedules_per_update(make_cfg, tmp_path):
+    from rbplatform.train.config import resolve
+    from rbplatform.train.ppo import train
+
+    cfg = resolve(
+        make_cfg(
+            "env=corridor",
+            "agent=mlp",
+            "fluents=corridor",
+            "algo.frames_per_batch=256",
+            "algo.minibatch_size=128",
+            "algo.total_frames=1024",
+            "algo.lr_final=0.0",
+            "algo.entropy_coeff_final=0.0",
+            "progress=false",
+        )
+    )
+    result = train(cfg, tmp_path, progress=False)
+    lrs = [h["train/lr"] for h in result.history]
+    entropies = [h["train/entropy_coeff"] for h in result.history]
+    lr, ent = cfg["algo"]["lr"], cfg["algo"]["entropy_coeff"]
+    assert lrs == pytest.approx([lr, 0.75 * lr, 0.5 * lr, 0.25 * lr])  # set before each update's losses
+    assert entropies == pytest.approx([ent, 0.75 * ent, 0.5 * ent, 0.25 * ent])
