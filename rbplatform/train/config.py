@@ -56,14 +56,6 @@ def resolve(cfg: DictConfig) -> dict[str, Any]:
             f"algo.minibatch_size={algo['minibatch_size']} must divide "
             f"algo.frames_per_batch={algo['frames_per_batch']}"
         )
-    if (data["agent"].get("options") or {}).get("memory"):
-        steps = algo["frames_per_batch"] // data["env"]["num_envs"]
-        chunk = algo.get("recurrence", 1)
-        if steps % chunk or algo["minibatch_size"] % chunk:
-            raise ConfigError(
-                f"algo.recurrence={chunk} must divide the steps per environment in a batch ({steps}) "
-                f"and algo.minibatch_size={algo['minibatch_size']}"
-            )
     return data
 
 

@@ -27,6 +27,7 @@ from tqdm import tqdm
 from rbplatform.agents import ActorCritic
 from rbplatform.agents.base import unrolled, with_memory
 from rbplatform.train import checkpoint as ckpt
+from rbplatform.train.config import ConfigError
 from rbplatform.train.setup import Setup, build_agent, build_setup
 from rbplatform.train.stats import Episodes, EpisodeStats
 from rbplatform.train.tracking import Tracker
@@ -147,6 +148,13 @@ def train(
     probe = setup.make_env(num_envs=1, seed=seed)
     agent = build_agent(cfg, probe)
     probe.close()
+    chunk = int(algo["recurrence"]) if agent.memory else 1  # minibatches of chunks of consecutive frames
+    steps = int(algo["frames_per_batch"]) // int(cfg["env"]["num_envs"])
+    if steps % chunk or int(algo["minibatch_size"]) % chunk:
+        raise ConfigError(
+            f"algo.recurrence={chunk} must divide the steps per environment in a batch ({steps}) "
+            f"and algo.minibatch_size={algo['minibatch_size']}"
+        )
 
     # the PPO loss, advantages and optimiser
     loss_module = ClipPPOLoss(
@@ -232,7 +240,6 @@ def train(
             with torch.no_grad():
                 advantage(data)
             # minibatches of frames; for an agent with memory, of chunks of consecutive frames of one env
-            chunk = int(algo["recurrence"]) if agent.memory else 1
             flat = (data.reshape(-1, chunk) if chunk > 1 else data.reshape(-1)).select(*loss_keys)
             terms: dict[str, list[torch.Tensor]] = {}
             grad_norms = []

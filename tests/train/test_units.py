@@ -304,3 +304,12 @@ def test_training_applies_the_schedules_per_update(make_cfg, tmp_path):
     lr, ent = cfg["algo"]["lr"], cfg["algo"]["entropy_coeff"]
     assert lrs == pytest.approx([lr, 0.75 * lr, 0.5 * lr, 0.25 * lr])  # set before each update's losses
     assert entropies == pytest.approx([ent, 0.75 * ent, 0.5 * ent, 0.25 * ent])
+
+
+def test_a_recurrence_that_does_not_divide_the_batch_is_a_config_error(make_cfg, tmp_path):
+    from rbplatform.train.config import ConfigError, resolve
+    from rbplatform.train.ppo import train
+
+    cfg = resolve(make_cfg("agent.options.memory=8", "algo.recurrence=7", "progress=false"))
+    with pytest.raises(ConfigError, match=r"algo.recurrence=7 must divide .* \(128\)"):
+        train(cfg, tmp_path, progress=False)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from rbp_nlp.clauses import Argument, Clause
+from rbp_nlp.clauses import SEQUENCE_ADVERBS, Argument, Clause
 from rbp_nlp.grounding import GENERIC_HEADS, STOP, GroundingError, NounPhrase, ObjectGrounder, PlainGrounder
 from rbp_nlp.lexicon import Lexicon
 from rbp_nlp.tree import (
@@ -37,6 +37,8 @@ from rbp_nlp.tree import seq as seq_formula
 from rbplatform.vocabulary import ObjectDescription, ObjectVocabulary, Vocabulary
 
 MOTION = {"go", "find", "continue", "leave", "be"}
+# adverbs that start the next step of a sequence ("eventually" does not: it only says the step comes later)
+STEP_STARTERS = (SEQUENCE_ADVERBS - {"eventually"}) | {"after_that"}
 # Subordinators about the manner of one clause bind to the clause they modify; temporal ones ("after you",
 # "before") bind to the whole coordinated chain before them, as the Baby Language defines.
 LOW_ATTACHING = {"until", "till", "while", "whilst", "as", "when", "without", "unless", "to", "by", "so"}
@@ -692,21 +694,7 @@ class Interpreter:
             c = m.clause
             adv = c.adverbs if c else set()
             starts = bool(groups) and (
-                c.coordinator in ("then",)
-                or adv
-                & {
-                    "then",
-                    "next",
-                    "afterwards",
-                    "afterward",
-                    "later",
-                    "finally",
-                    "subsequently",
-                    "lastly",
-                    "after_that",
-                    "thereafter",
-                }
-                or adv & {"first", "before_that"}
+                c.coordinator in ("then",) or adv & STEP_STARTERS or adv & {"first", "before_that"}
             )
             starts = starts and not c.subordinator
             if not groups or starts:
