@@ -7,7 +7,9 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import torch
-from tensordict.nn import TensorDictModule
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModule, TensorDictModuleBase
+from tensordict.nn.probabilistic import InteractionType, interaction_type
 from torch import nn
 from torch.distributions import Categorical
 from torchrl.data import Composite, TensorSpec, Unbounded
@@ -30,16 +32,23 @@ class ActorCritic:
     """The torchrl view of an agent: ``policy`` samples actions, ``value`` estimates returns.
 
     ``network`` holds every parameter once (policy and value may share a trunk), for optimisers and
-    checkpoints.
+    checkpoints. ``sampler``, when given, acts exactly as ``policy`` does at a fraction of its cost per
+    call (see :class:`Sampler`); collection and evaluation run :attr:`acting_policy`, the loss ``policy``.
     """
 
     policy: ProbabilisticActor
     value: ValueOperator
     network: nn.Module
     memory: int = 0  # size of the recurrent state (0: a memoryless agent)
+    sampler: TensorDictModuleBase | None = None
 
     def parameters(self):
         return self.network.parameters()
+
+    @property
+    def acting_policy(self) -> TensorDictModuleBase:
+        """What collectors and evaluation call: ``sampler`` if the agent has one, else ``policy``."""
+        return self.sampler if self.sampler is not None else self.policy
 
     def wrap_env(self, env: EnvBase) -> EnvBase:
         """``env`` with what the agent needs besides observations: for memory, its state and ``is_init``."""
@@ -156,6 +165,43 @@ class _Head(nn.Module):
         return outputs[self.index]
 
 
+class Sampler(TensorDictModuleBase):
+    """The categorical policy as collection and evaluation run it: one network pass and one draw.
+
+    It computes what ``ProbabilisticActor(..., distribution_class=Categorical, return_log_prob=True)``
+    computes, with the same operations (normalised logits, their softmax, ``torch.multinomial``; the mode
+    when the interaction type is not ``RANDOM``), so the same random state draws the same actions; but it
+    builds no distribution and reads and writes its keys directly, which at a collection step's batch
+    size costs more than the network itself.
+    """
+
+    def __init__(
+        self, shared: SharedForward, in_keys: Sequence[str], log_prob_key: str, memory: bool = False
+    ):
+        super().__init__()
+        self.shared = shared
+        self.in_keys = list(in_keys)
+        self.memory = memory
+        self.log_prob_key = log_prob_key
+        self.out_keys = ["logits", "action", log_prob_key] + ([("next", MEMORY_KEY)] if memory else [])
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        outputs = self.shared(*(tensordict.get(key) for key in self.in_keys))
+        logits = outputs[0]
+        log_pmf = logits - logits.logsumexp(-1, keepdim=True)  # Categorical(logits=...).logits
+        probs = torch.softmax(log_pmf, -1)
+        if (interaction_type() or InteractionType.DETERMINISTIC) is InteractionType.RANDOM:
+            action = torch.multinomial(probs.reshape(-1, probs.shape[-1]), 1, True).reshape(probs.shape[:-1])
+        else:  # the categorical's mode, which is what ProbabilisticActor's deterministic sample is
+            action = probs.argmax(-1)
+        tensordict.set("logits", logits)
+        tensordict.set("action", action)
+        tensordict.set(self.log_prob_key, log_pmf.gather(-1, action.unsqueeze(-1)).squeeze(-1))
+        if self.memory:
+            tensordict.set(("next", MEMORY_KEY), outputs[2])
+        return tensordict
+
+
 def build_actor_critic(
     network: nn.Module, in_keys: Sequence[str], action_spec: TensorSpec, memory: int = 0
 ) -> ActorCritic:
@@ -184,7 +230,8 @@ def build_actor_critic(
         return_log_prob=True,
     )
     value = ValueOperator(_Head(shared, 1), in_keys=in_keys)
-    return ActorCritic(policy=policy, value=value, network=network, memory=memory)
+    sampler = Sampler(shared, in_keys, policy.log_prob_keys[0], memory=bool(memory))
+    return ActorCritic(policy=policy, value=value, network=network, memory=memory, sampler=sampler)
 
 
 def num_actions(action_spec: TensorSpec) -> int:

@@ -193,7 +193,8 @@ def evaluate(
     """Evaluate ``agent`` on fresh environments of ``cfg`` (seeded away from training)."""
     env = agent.wrap_env(setup.make_env(num_envs=min(cfg["env"]["num_envs"], max(episodes, 1)), seed=seed))
     try:
-        return run_episodes(env, agent.policy, episodes, setup.bolt_names, greedy, record, _mission_words())
+        policy, words = agent.acting_policy, _mission_words()
+        return run_episodes(env, policy, episodes, setup.bolt_names, greedy, record, words)
     finally:
         env.close()
 

@@ -84,7 +84,7 @@ def _agent_env(make_env: Callable[..., Any], memory: int, **kwargs: Any):
 
 def make_collector(cfg: dict[str, Any], setup: Setup, agent: ActorCritic, frames: int, seed: int):
     """One in-process collector, or ``algo.collector_workers`` synchronous worker processes."""
-    policy = agent.policy
+    policy = agent.acting_policy
     algo = cfg["algo"]
     workers = int(algo.get("collector_workers", 1))
     common = dict(

@@ -204,6 +204,33 @@ def test_minigrid_agent_on_a_bolted_babyai_env(make_cfg):
         MiniGridNetwork(7, view=(5, 5))
 
 
+@pytest.mark.parametrize("agent_override", ["agent=minigrid", "agent=babyai", "agent.options.memory=8"])
+def test_the_sampler_acts_exactly_as_the_probabilistic_actor(make_cfg, agent_override):
+    """Same random state, same draws: actions, log-probs, logits (and the next memory), in every mode."""
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    from rbplatform.train.config import resolve
+    from rbplatform.train.setup import build_agent, build_setup
+
+    cfg = resolve(make_cfg("experiment=open_box", agent_override, "env.num_envs=64"))
+    setup = build_setup(cfg)
+    agent = build_agent(cfg, setup.make_env(num_envs=1, seed=0))
+    assert agent.acting_policy is agent.sampler
+    td = agent.wrap_env(setup.make_env(seed=0)).reset()
+    with torch.no_grad():
+        for mode in (ExplorationType.RANDOM, ExplorationType.DETERMINISTIC):
+            with set_exploration_type(mode):
+                torch.manual_seed(3)
+                expected = agent.policy(td.clone())
+                torch.manual_seed(3)
+                got = agent.sampler(td.clone())
+            assert set(got.keys(True)) == set(expected.keys(True))
+            for key in expected.keys(True, True):
+                assert torch.equal(got[key], expected[key]), (mode, key)
+            greedy = got["action"] == got["logits"].argmax(-1)
+            assert greedy.all() if mode is ExplorationType.DETERMINISTIC else not greedy.all()
+
+
 def test_minibatches_carry_what_the_loss_reads_and_give_the_same_loss(make_cfg):
     from torchrl.objectives import ClipPPOLoss
     from torchrl.objectives.value import GAE
