@@ -29,6 +29,21 @@ from rbplatform.agents.base import (
 )
 
 
+class SpanningConv2d(nn.Conv2d):
+    """A ``Conv2d`` that, on an input exactly its kernel's size, is computed as the one matmul it is.
+
+    At a 7×7 view the baselines' last convolution sees a 2×2 input with a 2×2 kernel: one output cell, a
+    linear map of the flattened input (weights flattened in the same channel-row-column order). Its
+    parameters and state dict are the ``Conv2d``'s; other input sizes take ``Conv2d.forward``.
+    """
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        if tuple(x.shape[-2:]) != self.kernel_size or self.padding != (0, 0) or self.groups != 1:
+            return super().forward(x)
+        out = nn.functional.linear(x.flatten(-3), self.weight.flatten(1), self.bias)
+        return out.reshape(*out.shape, 1, 1)
+
+
 class MiniGridNetwork(nn.Module):
     """``(image[, mission][, automaton_onehot]) -> (logits, value)`` over any leading batch shape."""
 
@@ -43,13 +58,16 @@ class MiniGridNetwork(nn.Module):
         head_hidden: int = 64,
     ):
         super().__init__()
+        # the baselines' layers, computed faster: the pool before the ReLU (max and ReLU commute, values
+        # and gradients alike, and the ReLU then runs on a quarter of the elements) and the last
+        # convolution as the matmul it is; parameter names are the baselines' (conv.0, conv.3, conv.5)
         self.conv = nn.Sequential(
             nn.Conv2d(3, 16, 2),
-            nn.ReLU(),
             nn.MaxPool2d(2),
+            nn.ReLU(),
             nn.Conv2d(16, 32, 2),
             nn.ReLU(),
-            nn.Conv2d(32, 64, 2),
+            SpanningConv2d(32, 64, 2),
             nn.ReLU(),
             nn.Flatten(),
         )

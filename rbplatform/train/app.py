@@ -59,11 +59,23 @@ def _load_resume(cfg: DictConfig) -> tuple[dict[str, Any], ckpt.Checkpoint, Path
     return data, state, output_dir
 
 
+def _parallel_jobs() -> int:
+    """How many runs of this sweep share the machine: the joblib launcher's ``n_jobs``, else 1."""
+    hc = HydraConfig.get() if HydraConfig.initialized() else None
+    if hc is None or hc.mode != RunMode.MULTIRUN:
+        return 1
+    jobs = hc.launcher.get("n_jobs")
+    if jobs is None:  # the basic launcher runs one job after the other
+        return 1
+    jobs = int(jobs)
+    return jobs if jobs > 0 else max(1, (os.cpu_count() or 1) + 1 + jobs)  # joblib: -1 is every core
+
+
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Train (or resume) one run as ``cfg`` says; returns the final evaluation's metrics."""
     from rbplatform.train.artifacts import log_bolts, log_config, log_learning_curve
     from rbplatform.train.evaluate import evaluate_and_log
-    from rbplatform.train.ppo import train
+    from rbplatform.train.ppo import train, update_threads
 
     if cfg.get("resume"):
         data, state, output_dir = _load_resume(cfg)
@@ -71,6 +83,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         data, state = resolve(cfg), None
         output_dir = Path(HydraConfig.get().runtime.output_dir) if HydraConfig.initialized() else Path.cwd()
     torch.set_num_threads(int(data["threads"]))
+    data["update_threads"] = update_threads(data.get("update_threads", "auto"), _parallel_jobs())
     logger = data["logger"]
     uri = logger["tracking_uri"]
 

@@ -9,6 +9,7 @@ run ``epochs`` passes of minibatch updates, log the batch's metrics, checkpoint 
 from __future__ import annotations
 
 import contextlib
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -108,6 +109,32 @@ def make_collector(cfg: dict[str, Any], setup: Setup, agent: ActorCritic, frames
     return MultiSyncCollector(factories, policy, num_threads=1, cat_results=0, **common)
 
 
+def update_threads(setting: int | str, parallel_jobs: int = 1) -> int:
+    """Torch threads for advantages and minibatch updates; ``auto``: the cores this process may use,
+    shared by ``parallel_jobs`` jobs running side by side, at most 2 (more gave nothing at this size)."""
+    if setting != "auto":
+        try:
+            threads = int(setting)
+        except (TypeError, ValueError):
+            threads = 0
+        if threads < 1:
+            raise ConfigError(f"update_threads must be a positive integer or 'auto', got {setting!r}")
+        return threads
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    return max(1, min(2, cores // max(parallel_jobs, 1)))
+
+
+@contextlib.contextmanager
+def torch_threads(n: int):
+    """Run the block on ``n`` torch threads, then go back to the process's setting."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
 def annealed(start: float, final: float | None, frames: int, over: int) -> float:
     """Linear from ``start`` to ``final`` over the first ``over`` frames (``final=None``: constant)."""
     if final is None or over <= 0:
@@ -175,6 +202,7 @@ def train(
     parameters = list(agent.parameters())
     optimizer = torch.optim.Adam(parameters, lr=algo["lr"], eps=algo["adam_eps"], foreach=True)
     loss_keys = minibatch_keys(loss_module)
+    threads_for_updates = update_threads(cfg.get("update_threads", "auto"))
 
     # where we start from: nothing, or the last checkpoint of a killed run
     update = frames = episodes_seen = 0
@@ -237,33 +265,35 @@ def train(
             episodes = stats.update(data)
             batch_frames = data.numel()
 
-            with torch.no_grad():
-                advantage(data)
-            # minibatches of frames; for an agent with memory, of chunks of consecutive frames of one env
-            flat = (data.reshape(-1, chunk) if chunk > 1 else data.reshape(-1)).select(*loss_keys)
-            terms: dict[str, list[torch.Tensor]] = {}
-            grad_norms = []
-            for _ in range(algo["epochs"]):
-                for idx in torch.randperm(flat.shape[0]).split(algo["minibatch_size"] // chunk):
-                    with unrolled(agent.network) if agent.memory else contextlib.nullcontext():
-                        loss_td = loss_module(flat[idx])
-                    loss = loss_td["loss_objective"] + loss_td["loss_critic"] + loss_td["loss_entropy"]
-                    optimizer.zero_grad(set_to_none=True)
-                    loss.backward()
-                    grad_norms.append(
-                        torch.nn.utils.clip_grad_norm_(parameters, algo["max_grad_norm"], foreach=True)
-                    )
-                    optimizer.step()
-                    for key in (
-                        "loss_objective",
-                        "loss_critic",
-                        "loss_entropy",
-                        "entropy",
-                        "kl_approx",
-                        "clip_fraction",
-                    ):
-                        if key in loss_td:
-                            terms.setdefault(key, []).append(loss_td[key].detach())
+            # more threads pay off at 256 frames a pass (the collector's 16 do better on one)
+            with torch_threads(threads_for_updates):
+                with torch.no_grad():
+                    advantage(data)
+                # minibatches of frames; for an agent with memory, of chunks of consecutive frames of one env
+                flat = (data.reshape(-1, chunk) if chunk > 1 else data.reshape(-1)).select(*loss_keys)
+                terms: dict[str, list[torch.Tensor]] = {}
+                grad_norms = []
+                for _ in range(algo["epochs"]):
+                    for idx in torch.randperm(flat.shape[0]).split(algo["minibatch_size"] // chunk):
+                        with unrolled(agent.network) if agent.memory else contextlib.nullcontext():
+                            loss_td = loss_module(flat[idx])
+                        loss = loss_td["loss_objective"] + loss_td["loss_critic"] + loss_td["loss_entropy"]
+                        optimizer.zero_grad(set_to_none=True)
+                        loss.backward()
+                        grad_norms.append(
+                            torch.nn.utils.clip_grad_norm_(parameters, algo["max_grad_norm"], foreach=True)
+                        )
+                        optimizer.step()
+                        for key in (
+                            "loss_objective",
+                            "loss_critic",
+                            "loss_entropy",
+                            "entropy",
+                            "kl_approx",
+                            "clip_fraction",
+                        ):
+                            if key in loss_td:
+                                terms.setdefault(key, []).append(loss_td[key].detach())
             collector.update_policy_weights_()
 
             update += 1

@@ -179,6 +179,33 @@ def test_stem_pools_before_relu_exactly_as_relu_then_pool():
     assert all(torch.equal(a, b) for a, b in zip(grads_ours, grads_ref, strict=True))
 
 
+@pytest.mark.parametrize("view", [7, 9])
+def test_minigrid_convolutions_compute_the_baselines_layers(view):
+    """Pool before ReLU and the spanning convolution as a matmul: the baselines' function and gradients."""
+    from torch import nn
+
+    from rbplatform.agents.minigrid import MiniGridNetwork, SpanningConv2d
+
+    torch.manual_seed(4)
+    conv = MiniGridNetwork(7, view=(view, view)).conv
+    c1, c2, c3 = conv[0], conv[3], conv[5]
+    assert isinstance(c3, SpanningConv2d) and set(conv.state_dict()) == {
+        f"{i}.{p}" for i in (0, 3, 5) for p in ("weight", "bias")
+    }
+
+    def baseline(x):  # rl-starter-files: conv, ReLU, pool, conv, ReLU, conv, ReLU
+        h = nn.functional.max_pool2d(torch.relu(c1(x)), 2)
+        return torch.relu(nn.functional.conv2d(torch.relu(c2(h)), c3.weight, c3.bias)).flatten(1)
+
+    x = torch.randint(0, 11, (32, 3, view, view)).float()
+    ours, reference = conv(x), baseline(x)
+    assert torch.allclose(ours, reference, atol=1e-5)
+    probe = torch.randn_like(ours)
+    grads = torch.autograd.grad((ours * probe).sum(), list(conv.parameters()))
+    expected = torch.autograd.grad((reference * probe).sum(), list(conv.parameters()))
+    assert all(torch.allclose(a, b, atol=1e-4) for a, b in zip(grads, expected, strict=True))
+
+
 def test_minigrid_agent_on_a_bolted_babyai_env(make_cfg):
     from rbplatform import plugins
     from rbplatform.train.config import resolve
@@ -340,3 +367,23 @@ def test_a_recurrence_that_does_not_divide_the_batch_is_a_config_error(make_cfg,
     cfg = resolve(make_cfg("agent.options.memory=8", "algo.recurrence=7", "progress=false"))
     with pytest.raises(ConfigError, match=r"algo.recurrence=7 must divide .* \(128\)"):
         train(cfg, tmp_path, progress=False)
+
+
+def test_update_threads_share_the_cores_and_refuse_nonsense(monkeypatch):
+    import os
+
+    from rbplatform.train.config import ConfigError
+    from rbplatform.train.ppo import torch_threads, update_threads
+
+    monkeypatch.setattr(os, "sched_getaffinity", lambda _pid: set(range(8)), raising=False)
+    assert update_threads("auto") == 2 and update_threads("auto", parallel_jobs=8) == 1
+    assert update_threads("auto", parallel_jobs=4) == 2 and update_threads(3) == 3
+    monkeypatch.setattr(os, "sched_getaffinity", lambda _pid: {0, 1}, raising=False)
+    assert update_threads("auto", parallel_jobs=2) == 1
+    for bad in (0, "two", None):
+        with pytest.raises(ConfigError, match="update_threads"):
+            update_threads(bad)
+    before = torch.get_num_threads()
+    with torch_threads(before + 1):
+        assert torch.get_num_threads() == before + 1
+    assert torch.get_num_threads() == before
