@@ -197,8 +197,9 @@ class BabyAIEnv(EnvBase):
         return out
 
     def _tensordict(self, out: dict[str, torch.Tensor]) -> TensorDictBase:
-        td = TensorDict(out, batch_size=self.batch_size)
-        return td if self.device == torch.device("cpu") else td.to(self.device)
+        # on the env's device, as the tensordicts torchrl writes it into are: with none, every write of it
+        # (``tensordict.set("next", ...)`` at each step) would cast it again, entry by entry
+        return TensorDict(out, batch_size=self.batch_size, device=self.device)
 
     def missions(self) -> list[str]:
         """The current mission text of every sub-environment."""
