@@ -140,7 +140,7 @@ class Block:
                 if self.extractors:
                     out.fluents[i] = self.extractors[i].reset(env)
         if self._view is not None and len(rows):
-            self._view.images(out.image)
+            self._view.images(out.image, list(rows))
         out.reward[rows] = 0.0
         out.terminated[rows] = False
         out.truncated[rows] = False

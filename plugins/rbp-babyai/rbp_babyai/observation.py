@@ -116,14 +116,19 @@ class BatchedView:
         cell = self.envs[i].grid.get(x, y)
         self._grids[i, x + self.size, y + self.size] = EMPTY if cell is None else cell.encode()
 
-    def images(self, out: np.ndarray) -> np.ndarray:
-        """Write every sub-environment's view into ``out`` (``[N, S, S, 3]``) and return it."""
+    def images(self, out: np.ndarray, rows: list[int] | None = None) -> np.ndarray:
+        """Write the views of sub-environments ``rows`` (all by default) into ``out`` (``[N, S, S, 3]``)."""
         s, h = self.size, self.size // 2
-        envs = self.envs
+        if rows is None:
+            envs, index, target = self.envs, self._rows, out
+        else:
+            envs = [self.envs[i] for i in rows]
+            index = np.asarray(rows, dtype=np.int64)[:, None, None]
+            target = np.empty((len(rows), *out.shape[1:]), dtype=out.dtype)
         pos = np.array([env.agent_pos for env in envs], dtype=np.int64) + s
         dirs = np.array([env.agent_dir for env in envs], dtype=np.int64)
         off = self._offsets[dirs]  # [N, 2, S, S]
-        view = self._grids[self._rows, pos[:, 0, None, None] + off[:, 0], pos[:, 1, None, None] + off[:, 1]]
+        view = self._grids[index, pos[:, 0, None, None] + off[:, 0], pos[:, 1, None, None] + off[:, 1]]
         kind = view[..., 0]
         clear = ~((kind == _WALL_IDX) | ((kind == _DOOR_IDX) & (view[..., 2] != 0)))  # see_behind
         clear_bits = (clear * self._weights[None, :, None]).sum(1)  # [N, S rows]
@@ -134,8 +139,10 @@ class BatchedView:
             visible[:, j] = self._visible[key]
             entering = self._upward[key]
         mask = self._bits[visible].transpose(0, 2, 1)  # [N, x, y]
-        np.multiply(view, mask[..., None], out=out)
+        np.multiply(view, mask[..., None], out=target)
         for n, env in enumerate(envs):
             held = env.carrying
-            out[n, h, s - 1] = EMPTY if held is None else held.encode()
+            target[n, h, s - 1] = EMPTY if held is None else held.encode()
+        if rows is not None:
+            out[rows] = target
         return out

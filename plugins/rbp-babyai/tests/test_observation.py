@@ -49,6 +49,10 @@ def test_batched_view_is_minigrids_image(level):
         view.images(out)
         for i, env in enumerate(envs):
             np.testing.assert_array_equal(out[i], MiniGridEnv.gen_obs(env)["image"])
+        some = np.full_like(out, 255)  # the views of some rows only (after resets), the others untouched
+        view.images(some, [2, 0])
+        np.testing.assert_array_equal(some[[2, 0]], out[[2, 0]])
+        assert (some[1] == 255).all()
 
 
 def test_every_babyai_level_is_supported_and_dynamic_minigrid_levels_are_not():
