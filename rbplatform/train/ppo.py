@@ -96,11 +96,11 @@ def make_collector(cfg: dict[str, Any], setup: Setup, agent: ActorCritic, frames
         # no per-step casts (policy and env share the device), no trajectory ids (the episode statistics
         # read done flags), and the policy is ours (no output-spec checks)
         device=cfg.get("device", "cpu"),
-        track_traj_ids=False,
         trust_policy=True,
     )
     if workers <= 1:
-        return Collector(agent.wrap_env(setup.make_env(seed=seed)), policy, **common)
+        env = agent.wrap_env(setup.make_env(seed=seed))
+        return Collector(env, policy, track_traj_ids=False, **common)
     per_worker = cfg["env"]["num_envs"] // workers
     factories = [
         partial(_agent_env, setup.make_env, agent.memory, num_envs=per_worker, seed=seed + 1000 * i)

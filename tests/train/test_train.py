@@ -271,3 +271,14 @@ def test_command_line_error_is_one_line_without_traceback(tmp_path):
         "rbp-train: error: no plugin named 'mpl' in group 'rbplatform.agents'; did you mean 'mlp'? "
         "(available: babyai, minigrid, mlp)"
     )
+
+
+def test_collector_worker_processes_train_on_the_whole_batch(make_cfg, tmp_path):
+    """``algo.collector_workers=2``: torchrl's MultiSyncCollector, each worker half the environments."""
+    from rbplatform.train.config import resolve
+    from rbplatform.train.ppo import train
+
+    cfg = resolve(make_cfg(*CORRIDOR, "algo.total_frames=1024", "algo.collector_workers=2", "env.num_envs=4"))
+    result = train(cfg, tmp_path, progress=False)
+    assert result.frames == 1024 and result.updates == 2 and result.episodes > 0
+    assert [round(h["frames"]) for h in result.history] == [512, 1024]
