@@ -2,24 +2,33 @@
 
     rbp-eval outputs/2026-01-01/12-00-00 --episodes 200            # sampled actions
     rbp-eval path/to/last.pt --greedy --gif eval.gif --log          # argmax; log eval_greedy/* to the run
+    rbp-eval RUN --observe '{name: nonseq, sentence: go to a grey ball and reach a grey key, reading: 0}'
 
 Each sub-environment runs a fixed share of the episodes, so short episodes are not over-represented.
+``--observe`` adds a bolt the policy was not trained with (a spec as in ``conf/bolt``, paying nothing and
+ending no episode) and reports its satisfaction too: how a policy trained on one reading of a sentence
+fares on another. The policy reads only its own bolts' automaton states.
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import sys
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
+import yaml
+from tensordict import TensorDictBase
 from torchrl.envs import EnvBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
+from rbplatform.agents.base import AUTOMATON_KEY, automaton_size
 from rbplatform.errors import RbpError
 from rbplatform.train import checkpoint as ckpt
 from rbplatform.train.stats import wilson_interval
@@ -37,6 +46,11 @@ class Evaluation:
     bolt_names: list[str]
     greedy: bool
     frames: list[np.ndarray] = field(default_factory=list)  # GIF frames of the recorded episodes
+    observed: int = 0  # the last ``observed`` bolts were only observed (not the policy's own)
+
+    @property
+    def own_bolts(self) -> int:
+        return len(self.bolt_names) - self.observed
 
     def metrics(self, prefix: str = "eval/") -> dict[str, float]:
         n = len(self.success)
@@ -46,8 +60,9 @@ class Evaluation:
             f"{prefix}episode_length": float(self.length.mean()),
         }
         out.update(_rate(f"{prefix}success_rate", self.success))
+        if self.own_bolts:  # every bolt the policy was trained with
+            out.update(_rate(f"{prefix}bolt_satisfaction", self.bolt_satisfied[:, : self.own_bolts].all(-1)))
         if self.bolt_names:
-            out.update(_rate(f"{prefix}bolt_satisfaction", self.bolt_satisfied.all(-1)))
             for i, name in enumerate(self.bolt_names):
                 out.update(_rate(f"{prefix}bolt_{name}_satisfaction", self.bolt_satisfied[:, i]))
                 possible = self.bolt_possible[:, i]
@@ -62,11 +77,15 @@ class Evaluation:
         m = self.metrics("")
         mode = "greedy" if self.greedy else "sampled"
         lines = [f"{len(self.success)} episodes, {mode} actions, mean length {m['episode_length']:.1f}"]
-        keys = ["success_rate"] + (["bolt_satisfaction"] if self.bolt_names else [])
+        keys = ["success_rate"] + (["bolt_satisfaction"] if self.own_bolts else [])
         keys += [f"bolt_{n}_satisfaction" for n in self.bolt_names]
         keys += [f"bolt_{n}_satisfaction_possible" for n in self.bolt_names if f"bolt_{n}_possible" in m]
+        observed = {f"bolt_{n}_satisfaction" for n in self.bolt_names[self.own_bolts :]}
         for k in keys:
-            lines.append(f"  {k:<32} {m[k]:.3f}  [95% CI {m[k + '_ci_low']:.3f}, {m[k + '_ci_high']:.3f}]")
+            tag = " (observed)" if k in observed or k.removesuffix("_possible") in observed else ""
+            lines.append(
+                f"  {k:<32} {m[k]:.3f}  [95% CI {m[k + '_ci_low']:.3f}, {m[k + '_ci_high']:.3f}]{tag}"
+            )
         return "\n".join(lines)
 
 
@@ -188,15 +207,78 @@ def _mission_words():
 
 
 def evaluate(
-    cfg: dict[str, Any], agent, setup, episodes: int, greedy: bool, seed: int, record: int = 0
+    cfg: dict[str, Any],
+    agent,
+    setup,
+    episodes: int,
+    greedy: bool,
+    seed: int,
+    record: int = 0,
+    observed: int = 0,
 ) -> Evaluation:
-    """Evaluate ``agent`` on fresh environments of ``cfg`` (seeded away from training)."""
+    """Evaluate ``agent`` on fresh environments of ``cfg`` (seeded away from training).
+
+    ``observed``: the setup's last bolts are only observed; the policy does not read their automata.
+    """
     env = agent.wrap_env(setup.make_env(num_envs=min(cfg["env"]["num_envs"], max(episodes, 1)), seed=seed))
     try:
         policy, words = agent.acting_policy, _mission_words()
-        return run_episodes(env, policy, episodes, setup.bolt_names, greedy, record, words)
+        if observed:
+            width = automaton_size(env.observation_spec) - sum(
+                spec.bolt.num_states for spec in setup.bolts[-observed:]
+            )
+            policy = _reading_first_automata(policy, width)
+        ev = run_episodes(env, policy, episodes, setup.bolt_names, greedy, record, words)
     finally:
         env.close()
+    ev.observed = observed
+    return ev
+
+
+def _reading_first_automata(
+    policy: Callable[[TensorDictBase], TensorDictBase], width: int
+) -> Callable[[TensorDictBase], TensorDictBase]:
+    """``policy`` shown only the first ``width`` columns of the automaton one-hot (its own bolts')."""
+
+    def act(td: TensorDictBase) -> TensorDictBase:
+        full = td.get(AUTOMATON_KEY)
+        td.set(AUTOMATON_KEY, full[..., :width])
+        try:
+            return policy(td)
+        finally:
+            td.set(AUTOMATON_KEY, full)
+
+    return act
+
+
+OBSERVED_KEYS = {"name", "sentence", "sentences", "formula", "formulas", "reading"}
+OBSERVED_OPTIONS = {
+    "reward": 0.0,
+    "violation": 0.0,
+    "terminate_on_violation": False,
+    "reward_mode": "on_accept",
+}
+
+
+def with_observed(cfg: dict[str, Any], observe: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """``cfg`` with the bolt specs ``observe`` appended, each paying nothing and ending no episode."""
+    cfg = copy.deepcopy(cfg)
+    bolt = dict(cfg.get("bolt") or {})
+    specs = list(bolt.get("specs") or [])
+    for i, spec in enumerate(observe, 1):
+        if not isinstance(spec, Mapping):
+            raise RbpError(
+                f"observed bolt #{i}: a spec is a mapping (name, sentence or formula), got {spec!r}"
+            )
+        extra = sorted(set(spec) - OBSERVED_KEYS)
+        if extra:
+            raise RbpError(
+                f"observed bolt {spec.get('name', f'#{i}')!r}: an observed bolt pays nothing and ends no "
+                f"episode, so {extra} cannot be set (its keys: {sorted(OBSERVED_KEYS)})"
+            )
+        specs.append({**spec, **OBSERVED_OPTIONS})
+    cfg["bolt"] = {**bolt, "specs": specs}
+    return cfg
 
 
 def evaluate_and_log(cfg: dict[str, Any], result, tracker, output_dir: str | Path) -> dict[str, float]:
@@ -223,8 +305,15 @@ def evaluate_and_log(cfg: dict[str, Any], result, tracker, output_dir: str | Pat
     return metrics
 
 
-def evaluate_checkpoint(where: str | Path, episodes: int, greedy: bool, seed: int, record: int = 0):
-    """Rebuild the run of a checkpoint and evaluate its policy."""
+def evaluate_checkpoint(
+    where: str | Path,
+    episodes: int,
+    greedy: bool,
+    seed: int,
+    record: int = 0,
+    observe: Sequence[Mapping[str, Any]] = (),
+):
+    """Rebuild the run of a checkpoint and evaluate its policy (with the extra bolts ``observe``)."""
     from rbplatform.train.setup import build_agent, build_setup
 
     state = ckpt.load(where)
@@ -235,7 +324,10 @@ def evaluate_checkpoint(where: str | Path, episodes: int, greedy: bool, seed: in
     agent = build_agent(cfg, probe)
     probe.close()
     agent.network.load_state_dict(state.network)
-    return state, evaluate(cfg, agent, setup, episodes, greedy, seed, record)
+    if observe:
+        cfg = with_observed(cfg, observe)
+        setup = build_setup(cfg)
+    return state, evaluate(cfg, agent, setup, episodes, greedy, seed, record, observed=len(observe))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -251,13 +343,27 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--gif-episodes", type=int, default=3)
     parser.add_argument("--log", action="store_true", help="log eval/* metrics and the GIF to the MLflow run")
     parser.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    parser.add_argument(
+        "--observe",
+        action="append",
+        default=[],
+        metavar="SPEC",
+        help="also report a bolt the policy was not trained with: a YAML mapping as in conf/bolt, e.g. "
+        "'{name: nonseq, sentence: go to a grey ball and reach a grey key, reading: 0}' (repeatable)",
+    )
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     try:
         if args.episodes < 1:
             raise RbpError("--episodes must be at least 1")
+        observe = [_parse_spec(text) for text in args.observe]
         state, ev = evaluate_checkpoint(
-            args.checkpoint, args.episodes, args.greedy, args.seed, args.gif_episodes if args.gif else 0
+            args.checkpoint,
+            args.episodes,
+            args.greedy,
+            args.seed,
+            args.gif_episodes if args.gif else 0,
+            observe,
         )
         gif = save_gif(ev.frames, args.gif) if args.gif else None
         if args.log:
@@ -269,6 +375,13 @@ def main(argv: list[str] | None = None) -> int:
     if gif:
         print(f"GIF: {gif}")
     return 0
+
+
+def _parse_spec(text: str) -> Any:
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise RbpError(f"--observe {text!r} is not YAML: {exc}") from None
 
 
 def _log_to_run(state: ckpt.Checkpoint, ev: Evaluation, gif: Path | None) -> None:

@@ -18,6 +18,8 @@ from mlflow.tracking import MlflowClient
 from rbplatform.errors import RbpError
 from rbplatform.logic import parse
 from rbplatform.train.app import run
+from rbplatform.train.evaluate import evaluate_checkpoint
+from rbplatform.train.evaluate import main as evaluate_main
 
 RBP_TRAIN = str(Path(sys.executable).with_name("rbp-train"))
 ENV = {**os.environ, "MPLBACKEND": "Agg"}
@@ -194,6 +196,33 @@ def test_bolt_satisfaction_rises_well_above_the_vanilla_agents(make_cfg, tmp_pat
     assert vanilla["eval/success_rate"] == 1.0 and bolted["eval/success_rate"] == 1.0
     assert vanilla["eval/bolt_back_satisfaction"] <= 0.2
     assert bolted["eval/bolt_back_satisfaction"] >= 0.9
+
+
+def test_evaluation_observes_bolts_the_policy_was_not_trained_with(make_cfg, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    _train_eval(make_cfg, tmp_path, "bolt.reward=1.0", "eval.episodes=0")
+    alone = evaluate_checkpoint(tmp_path, 32, greedy=False, seed=5)[1]
+    again = {"name": "again", "formula": "F(at_blue & X at_green)"}  # the trained bolt, observed
+    never = {"name": "never", "formula": "G !at_green"}  # every corridor walk crosses green
+    observed = evaluate_checkpoint(tmp_path, 32, greedy=False, seed=5, observe=[again, never])[1]
+    m, m_alone = observed.metrics(), alone.metrics()
+    assert observed.bolt_names == ["back", "again", "never"] and observed.observed == 2
+    # observing pays nothing and ends nothing, and the policy reads only its own automaton:
+    # the same episodes, and the observed copy of the trained bolt is satisfied exactly when it is
+    assert (observed.success == alone.success).all() and (observed.length == alone.length).all()
+    assert (observed.bolt_satisfied[:, 1] == observed.bolt_satisfied[:, 0]).all()
+    assert m["eval/bolt_back_satisfaction"] == m_alone["eval/bolt_back_satisfaction"] >= 0.9
+    assert m["eval/bolt_satisfaction"] == m_alone["eval/bolt_satisfaction"]  # over its own bolts only
+    assert m["eval/bolt_never_satisfaction"] == 0.0
+    assert (
+        evaluate_main([str(tmp_path), "--episodes", "8", "--observe", "{name: never, formula: G !at_green}"])
+        == 0
+    )
+    assert "bolt_never_satisfaction" in capsys.readouterr().out
+    assert evaluate_main([str(tmp_path), "--observe", "{name: x, formula: F at_green, reward: 1}"]) == 2
+    assert "an observed bolt pays nothing" in capsys.readouterr().err
+    assert evaluate_main([str(tmp_path), "--observe", "{name: x, formula: F at_purple}"]) == 2
+    assert "at_purple" in capsys.readouterr().err
 
 
 @pytest.mark.slow
