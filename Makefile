@@ -7,9 +7,21 @@ STAMP := $(VENV)/.rbp-installed
 export RBP_STANZA_DIR ?= $(abspath ../shared/models/stanza-en)
 export MPLBACKEND ?= Agg
 
-.PHONY: setup demo test test-fast lint format dashboard bench clean
+.PHONY: setup system demo test test-fast lint format dashboard bench clean
 
 setup: $(STAMP)
+
+# the system tools the tests use (installed with apt-get when missing): MONA, the reference LTLf compiler,
+# and graphviz's dot, which draws the DFAs (without it runs log the DOT text only)
+SYSTEM_TOOLS := mona:mona dot:graphviz
+system:
+	@need=""; for t in $(SYSTEM_TOOLS); do command -v $${t%%:*} >/dev/null || need="$$need $${t##*:}"; done; \
+	if [ -n "$$need" ]; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    echo "installing system packages:$$need"; apt-get update -qq && \
+	    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$need >/dev/null; \
+	  else echo "rbplatform needs these system packages (Debian names):$$need; install them first" >&2; exit 1; fi; \
+	fi
 
 $(STAMP): pyproject.toml constraints.txt $(wildcard plugins/*/pyproject.toml)
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -23,10 +35,10 @@ demo: setup
 	$(VENV)/bin/rbp-train experiment=demo
 	@echo "See the run: make dashboard, then open http://127.0.0.1:5000 (experiment 'demo')"
 
-test: setup
+test: setup system
 	$(PY) -m pytest -n 2 --durations=15
 
-test-fast: setup
+test-fast: setup system
 	$(PY) -m pytest -n 2 -m "not slow"
 
 lint: setup
