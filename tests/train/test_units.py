@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 import torch
 from tensordict import TensorDict
 
 from rbplatform.agents.base import SharedForward
+from rbplatform.train.app import CONF_DIR
 from rbplatform.train.config import flatten
 from rbplatform.train.stats import EpisodeStats, wilson_interval
 
@@ -387,3 +389,24 @@ def test_update_threads_share_the_cores_and_refuse_nonsense(monkeypatch):
     with torch_threads(before + 1):
         assert torch.get_num_threads() == before + 1
     assert torch.get_num_threads() == before
+
+
+PRESETS = sorted(p.stem for p in (Path(CONF_DIR) / "experiment").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("preset", PRESETS)
+def test_every_experiment_preset_builds_and_steps(make_cfg, preset):
+    from rbplatform.train.config import resolve
+    from rbplatform.train.setup import build_setup
+
+    cfg = resolve(make_cfg(f"experiment={preset}", "env.num_envs=2"))
+    setup = build_setup(cfg)  # the bolts' sentences translated and compiled
+    env = setup.make_env(seed=0)
+    td = env.rand_step(env.reset())
+    assert td["next", "reward"].shape == (2, 1)
+    if setup.bolts:
+        assert td["next", "automaton_onehot"].sum(-1).eq(len(setup.bolts)).all()
+    if preset == "pick_place_long":
+        assert setup.bolt_names == ["key_to_box"]
+        assert {e.unwrapped.max_steps for e in env.base_env.envs} == {256}
+    env.close()
