@@ -291,6 +291,7 @@ def train(
                             "entropy",
                             "kl_approx",
                             "clip_fraction",
+                            "explained_variance",
                         ):
                             if key in loss_td:
                                 terms.setdefault(key, []).append(loss_td[key].detach())

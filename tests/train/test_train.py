@@ -85,6 +85,7 @@ def test_babyai_run_from_english_logs_metrics_and_artifacts(make_cfg, store, tmp
         "train/loss_objective",
         "train/loss_critic",
         "train/loss_entropy",
+        "train/explained_variance",
         "train/lr",
         "train/bolt_box_possible",
         "eval/success_rate",
