@@ -31,6 +31,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 from rbplatform.agents.base import AUTOMATON_KEY, automaton_size
 from rbplatform.errors import RbpError
 from rbplatform.train import checkpoint as ckpt
+from rbplatform.train.bolt_setup import DEFAULT_KEYS, SPEC_KEYS
 from rbplatform.train.stats import wilson_interval
 
 
@@ -251,7 +252,8 @@ def _reading_first_automata(
     return act
 
 
-OBSERVED_KEYS = {"name", "sentence", "sentences", "formula", "formulas", "reading"}
+# what an observed spec may say: what the bolt is, not what it pays (bolt_setup owns both lists)
+OBSERVED_KEYS = SPEC_KEYS - set(DEFAULT_KEYS)
 OBSERVED_OPTIONS = {
     "reward": 0.0,
     "violation": 0.0,
