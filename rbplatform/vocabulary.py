@@ -1,9 +1,16 @@
 """Domain vocabularies: the propositions a translator may ground English into.
 
 A plain domain is a mapping from each proposition to its English names (``red_room: ["red room"]``).
-An object domain (BabyAI) is parametric: a proposition is a predicate applied to object descriptions
+An object domain is parametric: a proposition is a predicate applied to object descriptions
 (``at_red_ball``, ``put_red_ball_next_to_blue_key``), so it is described by its colours, types,
 locations and predicate templates rather than by a list.
+
+Both say how a proposition reads in English (:meth:`Vocabulary.describe`), which is how a DFA's subgoals
+are explained to a person (:func:`rbplatform.logic.render.explain`):
+
+>>> rooms = Vocabulary.from_mapping({"red_room": "red room"}, english={"red_room": "be in the red room"})
+>>> rooms.describe("red_room"), rooms.describe("blue_room")
+('be in the red room', 'make blue room true')
 """
 
 from __future__ import annotations
@@ -11,7 +18,7 @@ from __future__ import annotations
 import difflib
 import json
 import re
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from itertools import permutations
 from pathlib import Path
@@ -42,6 +49,7 @@ class Vocabulary:
 
     propositions: Mapping[str, tuple[str, ...]]
     name: str = "domain"
+    english: Mapping[str, str] = field(default_factory=dict)  # atom -> predicate ("be in the red room")
 
     def __post_init__(self) -> None:
         for atom in self.propositions:
@@ -49,15 +57,22 @@ class Vocabulary:
                 raise RbpError(f"proposition {atom!r} in {self.name} is not a valid atom ([a-z][a-z0-9_]*)")
 
     @classmethod
-    def from_mapping(cls, mapping: Mapping[str, str | Iterable[str]], name: str = "domain") -> Vocabulary:
+    def from_mapping(
+        cls,
+        mapping: Mapping[str, str | Iterable[str]],
+        name: str = "domain",
+        english: Mapping[str, str] | None = None,
+    ) -> Vocabulary:
         """``{"red_room": "red room", "landmark_1": ["landmark 1", "first landmark"]}``."""
         props = {a: (n,) if isinstance(n, str) else tuple(n) for a, n in mapping.items()}
-        return cls(props, name)
+        return cls(props, name, dict(english or {}))
 
     @classmethod
-    def from_atoms(cls, atoms: Iterable[str], name: str = "domain") -> Vocabulary:
+    def from_atoms(
+        cls, atoms: Iterable[str], name: str = "domain", english: Mapping[str, str] | None = None
+    ) -> Vocabulary:
         """Each atom named by its own words (``red_room`` -> "red room")."""
-        return cls({a: (words_of(a),) for a in sorted(set(atoms))}, name)
+        return cls({a: (words_of(a),) for a in sorted(set(atoms))}, name, dict(english or {}))
 
     @classmethod
     def from_file(cls, path: str | Path) -> Vocabulary:
@@ -77,6 +92,13 @@ class Vocabulary:
     def suggest(self, atom: str, n: int = 3) -> list[str]:
         """The domain's propositions nearest to ``atom`` (for "did you mean" messages)."""
         return difflib.get_close_matches(atom, list(self.propositions), n=n, cutoff=0.5)
+
+    def describe(self, atom: str) -> str:
+        """``atom`` as an English predicate ("be in the red room"), to follow "I should" or "not"."""
+        if atom in self.english:
+            return self.english[atom]
+        names = self.propositions.get(atom)
+        return f"make {names[0] if names else words_of(atom)} true"
 
     def check(self, atoms: Iterable[str]) -> None:
         """Raise :class:`UnknownAtomError` for the first atom not in the domain."""
@@ -100,13 +122,30 @@ class ObjectDescription:
     def __str__(self) -> str:
         return self.token
 
+    def english(self, locations: Mapping[str, str] | None = None) -> str:
+        """``the red ball on the left`` (``locations`` phrases each location word)."""
+        where = (locations or {}).get(self.loc, self.loc) if self.loc else None
+        return " ".join(p for p in ("the", self.color, self.type, where) if p)
+
 
 @dataclass(frozen=True)
 class ObjectVocabulary(Vocabulary):
     """A parametric object domain: predicates over object descriptions.
 
     ``templates`` maps a predicate to its atom pattern (``{"at": "at_{0}", "next_to": "{0}_next_to_{1}"}``);
-    ``phrases`` maps a predicate to the English verbs that denote it (for translators).
+    ``phrases`` maps a predicate to the English verbs that denote it (for translators);
+    ``predicate_english`` to the predicate it states (``{"at": "be at {0}"}``, for explanations) and
+    ``location_english`` a location word to its phrase (``{"left": "on the left"}``).
+
+    >>> v = ObjectVocabulary(colors=("red",), types=("ball", "box"), locations=("left",),
+    ...                      templates={"at": "at_{0}", "next_to": "{0}_next_to_{1}"},
+    ...                      predicate_english={"next_to": "have {0} next to {1}"},
+    ...                      location_english={"left": "on the left"})
+    >>> predicate, (first, second) = v.parse("red_ball_left_next_to_box")
+    >>> predicate, first.token, second.token
+    ('next_to', 'red_ball_left', 'box')
+    >>> v.describe("red_ball_left_next_to_box"), v.describe("at_box")
+    ('have the red ball on the left next to the box', 'make at box true')
     """
 
     propositions: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
@@ -116,6 +155,8 @@ class ObjectVocabulary(Vocabulary):
     locations: tuple[str, ...] = ()
     templates: Mapping[str, str] = field(default_factory=dict)
     phrases: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    predicate_english: Mapping[str, str] = field(default_factory=dict)
+    location_english: Mapping[str, str] = field(default_factory=dict)
 
     def atom(self, predicate: str, *objects: ObjectDescription) -> str:
         """The proposition of ``predicate`` applied to ``objects``."""
@@ -136,18 +177,26 @@ class ObjectVocabulary(Vocabulary):
             return ObjectDescription(parts[0], color, loc)
         return None
 
+    def parse(self, atom: str) -> tuple[str, tuple[ObjectDescription, ...]] | None:
+        """``atom`` as (predicate, object descriptions) by the first template that reads it, else None."""
+        for predicate, template in self.templates.items():
+            objects = _fill(template, atom, self.parse_description)
+            if objects is not None:
+                return predicate, objects
+        return None
+
     def __contains__(self, atom: object) -> bool:
         if not isinstance(atom, str):
             return False
-        if atom in self.propositions:
-            return True
-        for template in self.templates.values():
-            pattern = re.escape(template).replace(r"\{0\}", "(?P<a>[a-z_]+?)")
-            pattern = pattern.replace(r"\{1\}", "(?P<b>[a-z_]+?)")
-            m = re.fullmatch(pattern, atom)
-            if m and all(self.parse_description(v) for v in m.groupdict().values()):
-                return True
-        return False
+        return atom in self.propositions or self.parse(atom) is not None
+
+    def describe(self, atom: str) -> str:
+        """``at_red_ball`` -> "be at the red ball", through ``predicate_english``."""
+        parsed = None if atom in self.english else self.parse(atom)
+        if parsed is None or parsed[0] not in self.predicate_english:
+            return super().describe(atom)
+        predicate, objects = parsed
+        return self.predicate_english[predicate].format(*(o.english(self.location_english) for o in objects))
 
     def descriptions_in(self, words: Sequence[str]) -> list[str]:
         """The object descriptions a run of words (nearly) spells: ``red bal`` -> ``red_ball``."""
@@ -173,3 +222,33 @@ class ObjectVocabulary(Vocabulary):
             else:
                 candidates.update(template.format(d) for d in descs)
         return difflib.get_close_matches(atom, sorted(candidates), n, cutoff=0.0)
+
+
+_SLOT = re.compile(r"\{(\d)\}")
+
+
+def _fill(template: str, atom: str, read: Callable[[str], ObjectDescription | None]):
+    """The objects that fill ``template``'s slots to spell ``atom`` (every split is tried), or None."""
+    pieces = _SLOT.split(template)  # literal, slot, literal, slot, ..., literal
+    literals, slots = pieces[0::2], [int(i) for i in pieces[1::2]]
+
+    def match(pos: int, k: int, found: tuple[ObjectDescription, ...]):
+        if k == len(slots):
+            return found if pos == len(atom) else None
+        after = literals[k + 1]
+        if k + 1 == len(slots):  # the last slot runs up to the template's trailing literal
+            ends = [len(atom) - len(after)] if atom.endswith(after) else []
+        else:
+            ends = [i for i in range(pos + 1, len(atom)) if atom.startswith(after, i)]
+        for end in ends:
+            obj = read(atom[pos:end]) if end > pos else None
+            if obj is not None and (rest := match(end + len(after), k + 1, (*found, obj))) is not None:
+                return rest
+        return None
+
+    if not atom.startswith(literals[0]) or not slots:
+        return None
+    objects = match(len(literals[0]), 0, ())
+    if objects is None:
+        return None
+    return tuple(objects[slots.index(i)] for i in range(len(slots)))

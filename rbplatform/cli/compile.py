@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+from rbplatform.cli.domain import add_domain_arguments, chosen_vocabulary
 from rbplatform.errors import RbpError
 
 HELP = "compile an LTLf/LDLf formula to its minimal DFA (json, dot, svg or text)"
@@ -27,12 +28,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--max-states", type=int, default=None, help="stop with an error beyond this many states"
     )
+    add_domain_arguments(parser, default="none: any atom, read as its words in --format text")
 
 
 def _compile(text: str, args: argparse.Namespace):
     from rbplatform.logic import DEFAULT_MAX_STATES, compile_dfa, parse
 
     formula = parse(text)
+    if args.domain is not None:
+        args.domain.check(sorted(formula.atoms))
     atoms = [a.strip() for a in args.atoms.split(",") if a.strip()] if args.atoms else None
     start = time.perf_counter()
     dfa = compile_dfa(formula, atoms=atoms, max_states=args.max_states or DEFAULT_MAX_STATES)
@@ -51,6 +55,7 @@ def _record(text: str, args: argparse.Namespace) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
+    args.domain = chosen_vocabulary(args)
     if args.formula == "-":
         if args.format != "json":
             raise RbpError("reading formulas from standard input (-) writes JSON lines; drop --format")
@@ -61,7 +66,10 @@ def run(args: argparse.Namespace) -> int:
         from rbplatform.logic import render
 
         dfa, _ = _compile(args.formula, args)
-        out = {"dot": render.to_dot, "svg": render.to_svg, "text": render.to_text}[args.format](dfa)
+        if args.format == "text":
+            out = render.to_text(dfa, args.domain.describe if args.domain else render.plain_words)
+        else:
+            out = {"dot": render.to_dot, "svg": render.to_svg}[args.format](dfa)
     if args.out:
         try:
             args.out.write_text(out)

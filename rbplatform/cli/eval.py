@@ -5,11 +5,10 @@ from __future__ import annotations
 import argparse
 import json
 
-from rbplatform import plugins
+from rbplatform.cli.domain import add_domain_arguments, chosen_vocabulary
 from rbplatform.cli.translate import load_translator
 from rbplatform.errors import RbpError
 from rbplatform.evaluation import evaluate, load_dataset
-from rbplatform.vocabulary import Vocabulary
 
 HELP = "evaluate a translator on a JSONL data set of {nl, ltl[, category]} (correct = same DFA language)"
 
@@ -19,17 +18,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--dataset", required=True, metavar="FILE.jsonl", help="one {nl, ltl, category?} a line"
     )
-    domain = parser.add_mutually_exclusive_group()
-    domain.add_argument(
-        "--vocabulary",
-        metavar="FILE",
-        help="JSON object: proposition -> English name(s) (default: the gold atoms, named by their words)",
-    )
-    domain.add_argument(
-        "--fluents",
-        metavar="NAME",
-        help="use the vocabulary of this rbplatform.fluents plugin (e.g. babyai) instead",
-    )
+    add_domain_arguments(parser, default="the gold formulas' atoms, each named by its words")
     parser.add_argument("--format", choices=("text", "json"), default="text", help="report format")
     parser.add_argument(
         "--max-failures", type=int, default=20, metavar="N", help="failures to list (default 20)"
@@ -47,11 +36,7 @@ def run(args: argparse.Namespace) -> int:
         raise RbpError(f"--min-accuracy must be between 0 and 1, got {args.min_accuracy}")
     translator = load_translator(args.translator)
     examples = load_dataset(args.dataset)
-    vocabulary = None
-    if args.vocabulary:
-        vocabulary = Vocabulary.from_file(args.vocabulary)
-    elif args.fluents:
-        vocabulary = plugins.load("fluents", args.fluents).vocabulary()
+    vocabulary = chosen_vocabulary(args)
     report = evaluate(translator, examples, vocabulary, dataset=args.dataset)
     if args.format == "json":
         print(json.dumps(report.as_dict(max_failures=args.max_failures), indent=2))

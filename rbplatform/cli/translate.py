@@ -8,6 +8,7 @@ import sys
 from typing import TextIO
 
 from rbplatform import plugins
+from rbplatform.cli.domain import add_domain_arguments, chosen_vocabulary, sole_fluents_vocabulary
 from rbplatform.errors import RbpError
 from rbplatform.translate import Translation, Translator
 from rbplatform.vocabulary import Vocabulary
@@ -26,23 +27,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="text for people (default for one sentence) or one JSON object per line (default for '-')",
     )
-    parser.add_argument(
-        "--vocabulary",
-        metavar="FILE",
-        help="JSON object mapping each proposition to its English name(s) (default: the BabyAI fluents)",
-    )
+    add_domain_arguments(parser, default="the one installed fluents plugin")
 
 
 def load_translator(name: str) -> Translator:
     """An instance of the translator plugin ``name``."""
     return plugins.load("translators", name)()
-
-
-def load_vocabulary(path: str | None) -> Vocabulary:
-    """The vocabulary in ``path``, or the BabyAI fluents plugin's when no file is given."""
-    if path is not None:
-        return Vocabulary.from_file(path)
-    return plugins.load("fluents", "babyai").vocabulary()
 
 
 def render_text(t: Translation) -> str:
@@ -75,7 +65,7 @@ def translate_stream(translator: Translator, vocabulary: Vocabulary, lines: Text
 
 def run(args: argparse.Namespace) -> int:
     translator = load_translator(args.translator)
-    vocabulary = load_vocabulary(args.vocabulary)
+    vocabulary = chosen_vocabulary(args) or sole_fluents_vocabulary()
     if args.sentence == "-":
         if args.format == "text":
             raise RbpError("reading sentences from standard input writes JSON lines; drop --format text")

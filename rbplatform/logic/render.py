@@ -1,9 +1,13 @@
 """DFAs for people: guards as formulas and as English, DOT/SVG/PNG, text, and the subgoal sequence.
 
+English comes from a domain's vocabulary (:meth:`rbplatform.vocabulary.Vocabulary.describe`); without one an
+atom reads as its words.
+
 >>> from rbplatform.logic import compile_dfa
->>> from rbplatform.logic.render import explain
->>> print(explain(compile_dfa("F(at_blue_box & !carrying_key & F open_red_door)")))
-I should be at the blue box and not be carrying the key, then have the red door open.
+>>> from rbplatform.vocabulary import Vocabulary
+>>> rooms = Vocabulary.from_atoms(["red", "blue"], english={"red": "be in the red room"})
+>>> print(explain(compile_dfa("F(red & X F blue)"), rooms.describe))
+I should be in the red room, then make blue true.
 """
 
 from __future__ import annotations
@@ -19,8 +23,6 @@ from .dfa import DFA
 
 Cube = dict[str, bool]
 Describe = Callable[[str], str]
-
-_LOCATIONS = {"left": "on the left", "right": "on the right", "front": "in front", "behind": "behind"}
 
 
 class RenderError(RbpError):
@@ -68,37 +70,12 @@ def guard_formula(cubes: Sequence[Cube]) -> str:
     return " | ".join(" & ".join(a if v else "!" + a for a, v in sorted(c.items())) for c in cubes)
 
 
-def describe_atom(atom: str) -> str:
-    """An English predicate for an atom, after the BabyAI templates (``at_blue_box`` → "be at the blue
-    box"); any other atom is read as its words ("red room" → "be in the state red room")."""
-    words = atom.split("_")
-
-    def thing(ws: list[str]) -> str:
-        if ws and ws[-1] in _LOCATIONS:
-            return f"the {' '.join(ws[:-1])} {_LOCATIONS[ws[-1]]}"
-        return "the " + " ".join(ws)
-
-    if "next" in words and "to" in words:
-        k = words.index("next")
-        if words[k + 1 : k + 2] == ["to"]:
-            left, right = words[:k], words[k + 2 :]
-            if left[:1] == ["put"]:
-                return f"have put {thing(left[1:])} next to {thing(right)}"
-            return f"have {thing(left)} next to {thing(right)}"
-    prefixes = [
-        (["picked", "up"], "have picked up {}"),
-        (["at"], "be at {}"),
-        (["carrying"], "be carrying {}"),
-        (["opened"], "have opened {}"),
-        (["open"], "have {} open"),
-    ]
-    for prefix, template in prefixes:
-        if words[: len(prefix)] == prefix and len(words) > len(prefix):
-            return template.format(thing(words[len(prefix) :]))
-    return "make " + " ".join(words) + " true"
+def plain_words(atom: str) -> str:
+    """An atom read as its words, for DFAs without a vocabulary: ``red_room`` -> "make red room true"."""
+    return f"make {atom.replace('_', ' ')} true"
 
 
-def guard_english(cubes: Sequence[Cube], describe: Describe = describe_atom) -> str:
+def guard_english(cubes: Sequence[Cube], describe: Describe = plain_words) -> str:
     """A guard in English: "be at the blue box and not be carrying the key", alternatives with "or"."""
     cubes = simplify_cubes(cubes)
     if not cubes:
@@ -211,7 +188,7 @@ def subgoals(dfa: DFA) -> list[list[Cube]]:
     return [dict(dfa.guards(q))[t] for q, t in itertools.pairwise(path)]
 
 
-def explain(dfa: DFA, describe: Describe = describe_atom) -> str:
+def explain(dfa: DFA, describe: Describe = plain_words) -> str:
     """The subgoal sequence in English: "I should <first>, then <second>." — a quick check of a
     translation's task structure before training."""
     if dfa.initial in dfa.accepting and not subgoals(dfa):
@@ -230,7 +207,7 @@ def explain(dfa: DFA, describe: Describe = describe_atom) -> str:
 # --------------------------------------------------------------------------------------- formats
 
 
-def to_text(dfa: DFA) -> str:
+def to_text(dfa: DFA, describe: Describe = plain_words) -> str:
     """A listing: states (with the obligation each stands for), marks, and guarded transitions."""
     lines = [
         f"{dfa.num_states} states over atoms {', '.join(dfa.atoms) or '(none)'}; initial {dfa.initial}; "
@@ -244,7 +221,7 @@ def to_text(dfa: DFA) -> str:
         lines.append(f"state {q}{' (' + ', '.join(marks) + ')' if marks else ''}:{label}")
         for target, cubes in dfa.guards(q):
             lines.append(f"  -> {target} on {guard_formula(cubes)}")
-    lines.append(explain(dfa))
+    lines.append(explain(dfa, describe))
     return "\n".join(lines) + "\n"
 
 

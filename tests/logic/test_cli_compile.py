@@ -95,3 +95,13 @@ def test_stdin_lines_through_the_installed_command(tmp_path):
     assert proc.returncode == 1 and len(lines) == 2
     assert json.loads(lines[0])["transitions"] == [[0, 1, 0, 0], [1, 1, 0, 0]]
     assert "error" in json.loads(lines[1])
+
+
+def test_a_fluents_plugins_vocabulary_checks_the_atoms_and_gives_the_english(capsys):
+    code, out, _ = run_cli(capsys, "F(at_red & X F at_end)", "--fluents", "corridor", "--format", "text")
+    assert code == 0
+    assert out.splitlines()[-1] == "I should make red cell true, then make end true."
+    code, _, err = run_cli(capsys, "F at_rde", "--fluents", "corridor")
+    assert code == 2
+    assert err.startswith("rbp compile: error: unknown fluent 'at_rde' in the corridor fluents; did you mean")
+    assert "at_red" in err

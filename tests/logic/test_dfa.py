@@ -8,6 +8,7 @@ import pytest
 import torch
 
 from rbplatform.logic import DFA, compile_dfa, pack_valuations, product, product_states, render, stack
+from rbplatform.vocabulary import Vocabulary
 
 
 def test_tensor_views_of_a_compiled_dfa():
@@ -119,8 +120,10 @@ def test_render_dot_svg_text_and_english():
     assert dot.startswith("digraph DFA {") and "doublecircle" in dot and "__start -> 0;" in dot
     assert '0 -> 1 [label="at_blue_box & !carrying_key"];' in dot
     assert "<svg" in render.to_svg(dfa)
-    assert render.explain(dfa) == (
-        "I should be at the blue box and not be carrying the key, then have picked up the key."
+    english = {"at_blue_box": "be at the blue box", "carrying_key": "be carrying the key"}
+    vocabulary = Vocabulary.from_atoms(dfa.atoms, english=english)
+    assert render.explain(dfa, vocabulary.describe) == (
+        "I should be at the blue box and not be carrying the key, then make picked up key true."
     )
     text = render.to_text(dfa)
     assert text.splitlines()[0] == (
@@ -131,23 +134,6 @@ def test_render_dot_svg_text_and_english():
     assert render.explain(compile_dfa("F(a1 & F(a2 & F a3))")) == (
         "I should make a1 true, then make a2 true, then make a3 true."
     )
-
-
-@pytest.mark.parametrize(
-    ("atom", "english"),
-    [
-        ("at_red_ball", "be at the red ball"),
-        ("carrying_key", "be carrying the key"),
-        ("open_blue_door", "have the blue door open"),
-        ("opened_door_left", "have opened the door on the left"),
-        ("picked_up_grey_box", "have picked up the grey box"),
-        ("put_ball_next_to_grey_box", "have put the ball next to the grey box"),
-        ("ball_next_to_key", "have the ball next to the key"),
-        ("red_room", "make red room true"),
-    ],
-)
-def test_describe_atom(atom, english):
-    assert render.describe_atom(atom) == english
 
 
 def test_guard_formula_merges_cubes():

@@ -8,9 +8,11 @@ import sys
 from rbplatform.cli import main
 from rbplatform.logic import parse
 
+BABYAI = ("--fluents", "babyai")
+
 
 def test_one_sentence_as_text(capsys):
-    assert main(["translate", "go to the red ball, then pick up a key", "--translator", "cfg"]) == 0
+    assert main(["translate", "go to the red ball, then pick up a key", "--translator", "cfg", *BABYAI]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0] == f"formula: {parse('F (at_red_ball & F picked_up_key)')}"
     assert out[1] == "atoms: at_red_ball, picked_up_key"
@@ -19,7 +21,7 @@ def test_one_sentence_as_text(capsys):
 
 
 def test_one_sentence_as_json(capsys):
-    assert main(["translate", "open a door", "--translator", "cfg", "--format", "json"]) == 0
+    assert main(["translate", "open a door", "--translator", "cfg", *BABYAI, "--format", "json"]) == 0
     row = json.loads(capsys.readouterr().out)
     assert row["text"] == "open a door" and row["translator"] == "cfg"
     assert parse(row["formula"]) is parse("F opened_door")
@@ -46,7 +48,7 @@ def test_text_form_lists_every_reading():
 
 
 def test_a_bad_sentence_is_a_one_screen_error(capsys):
-    assert main(["translate", "pick up the red door", "--translator", "cfg"]) == 2
+    assert main(["translate", "pick up the red door", "--translator", "cfg", *BABYAI]) == 2
     err = capsys.readouterr().err
     assert err == (
         "rbp translate: error: 'door' does not fit here; expected ball, box, key, object "
@@ -57,7 +59,7 @@ def test_a_bad_sentence_is_a_one_screen_error(capsys):
 
 
 def test_unknown_translator_is_named(capsys):
-    assert main(["translate", "go to a box", "--translator", "cgf"]) == 2
+    assert main(["translate", "go to a box", "--translator", "cgf", *BABYAI]) == 2
     assert (
         "no plugin named 'cgf' in group 'rbplatform.translators'; did you mean 'cfg'?"
         in capsys.readouterr().err
@@ -83,7 +85,7 @@ def test_vocabulary_file(tmp_path, capsys):
 
 def test_stream_from_stdin_goes_on_after_a_failure(monkeypatch, capsys):
     monkeypatch.setattr(sys, "stdin", io.StringIO("go to a box\n\nfetch it\nopen the door on your left\n"))
-    assert main(["translate", "-", "--translator", "cfg"]) == 0
+    assert main(["translate", "-", "--translator", "cfg", *BABYAI]) == 0
     rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert [r["text"] for r in rows] == ["go to a box", "fetch it", "open the door on your left"]
     assert parse(rows[0]["formula"]) is parse("F at_box")
@@ -98,7 +100,7 @@ def test_stream_from_stdin_goes_on_after_a_failure(monkeypatch, capsys):
 def test_stream_through_a_real_pipe():
     """The installed command, as a script would use it (one process for many sentences)."""
     proc = subprocess.run(
-        [sys.executable, "-m", "rbplatform.cli", "translate", "-", "--translator", "cfg"],
+        [sys.executable, "-m", "rbplatform.cli", "translate", "-", "--translator", "cfg", *BABYAI],
         input="go to a key and open a door\npick up\n",
         capture_output=True,
         text=True,
@@ -107,3 +109,18 @@ def test_stream_through_a_real_pipe():
     rows = [json.loads(line) for line in proc.stdout.splitlines()]
     assert parse(rows[0]["formula"]) is parse("F at_key & F opened_door")
     assert rows[1]["text"] == "pick up" and rows[1]["error"].startswith("the sentence ends too early")
+
+
+def test_the_domain_must_be_named_when_several_fluents_plugins_are_installed(capsys):
+    assert main(["translate", "go to a box", "--translator", "cfg"]) == 2
+    assert capsys.readouterr().err == (
+        "rbp translate: error: several fluents plugins are installed (babyai, corridor): "
+        "name the domain with --fluents NAME or --vocabulary FILE\n"
+    )
+
+
+def test_an_installed_fluents_plugins_vocabulary(capsys):
+    """The template plugin's corridor: its own propositions and English names, through the registry."""
+    args = ["translate", "visit the red cell, then the end", "--translator", "sequence", "--format", "json"]
+    assert main([*args, "--fluents", "corridor"]) == 0
+    assert parse(json.loads(capsys.readouterr().out)["formula"]) is parse("F(at_red & F at_end)")

@@ -6,7 +6,6 @@ An atom is a predicate applied to one or two object descriptions ``[<color>_]<ty
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from functools import cache
 
@@ -38,6 +37,18 @@ PHRASES = {
     "put_next_to": ("put", "place", "drop", "move", "bring"),
 }
 
+# how each predicate reads in English, after "I should" (explanations of a DFA's subgoals)
+PREDICATE_ENGLISH = {
+    "at": "be at {0}",
+    "carrying": "be carrying {0}",
+    "open": "have {0} open",
+    "next_to": "have {0} next to {1}",
+    "picked_up": "have picked up {0}",
+    "opened": "have opened {0}",
+    "put_next_to": "have put {0} next to {1}",
+}
+LOCATION_ENGLISH = {"left": "on the left", "right": "on the right", "front": "in front", "behind": "behind"}
+
 VOCABULARY = ObjectVocabulary(
     name="babyai",
     colors=COLORS,
@@ -45,6 +56,8 @@ VOCABULARY = ObjectVocabulary(
     locations=LOCATIONS,
     templates=TEMPLATES,
     phrases=PHRASES,
+    predicate_english=PREDICATE_ENGLISH,
+    location_english=LOCATION_ENGLISH,
 )
 
 
@@ -57,42 +70,13 @@ class Atom:
     objects: tuple[ObjectDescription, ...]
 
 
-def _template_regex(template: str) -> re.Pattern[str]:
-    pattern = re.escape(template).replace(r"\{0\}", "(?P<a>[a-z_]+)").replace(r"\{1\}", "(?P<b>[a-z_]+)")
-    return re.compile(pattern)
-
-
-_PATTERNS = {pred: _template_regex(t) for pred, t in TEMPLATES.items()}
-
-
-def _split_pair(text: str) -> list[tuple[str, str]]:
-    """Every way to read ``text`` as ``<d1>_next_to_<d2>``."""
-    parts = text.split("_next_to_")
-    return [("_next_to_".join(parts[:i]), "_next_to_".join(parts[i:])) for i in range(1, len(parts))]
-
-
 @cache
 def parse_atom(atom: str) -> Atom:
     """Parse ``atom``; raise :class:`UnknownAtomError` (with the nearest valid atoms) if it is not one."""
-    describe = VOCABULARY.parse_description
-    readings: list[Atom] = []
-    for predicate, pattern in _PATTERNS.items():
-        if predicate in ("next_to", "put_next_to"):
-            body = atom.removeprefix("put_") if predicate == "put_next_to" else atom
-            if predicate == "put_next_to" and not atom.startswith("put_"):
-                continue
-            for left, right in _split_pair(body):
-                a, b = describe(left), describe(right)
-                if a and b:
-                    readings.append(Atom(atom, predicate, (a, b)))
-        else:
-            m = pattern.fullmatch(atom)
-            if m and (d := describe(m.group("a"))):
-                readings.append(Atom(atom, predicate, (d,)))
-    if not readings:
+    parsed = VOCABULARY.parse(atom)
+    if parsed is None:
         raise UnknownAtomError(atom, suggestions(atom), VOCABULARY.name)
-    # "put_x_next_to_y" could also read as "<put_x>_next_to_<y>" only if "put_x" were a description.
-    return readings[0]
+    return Atom(atom, *parsed)
 
 
 def suggestions(atom: str, n: int = 3) -> list[str]:
