@@ -17,7 +17,7 @@ import contextlib
 import json
 import statistics
 import time
-from collections import Counter, deque
+from collections import Counter
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -29,9 +29,9 @@ from rbplatform.translate import Translator
 from rbplatform.vocabulary import Vocabulary
 
 if TYPE_CHECKING:
-    from rbplatform.logic import DFA, Formula
+    from rbplatform.logic import Formula
+    from rbplatform.logic.equivalence import Trace
 
-MAX_CHECK_ATOMS = 16  # 2**16 valuations per state pair; more than any sentence of ours needs
 NO_CATEGORY = "(none)"
 
 
@@ -101,58 +101,12 @@ def _parse(text: str) -> Formula:
     return parse(text)
 
 
-# --- language equivalence ---------------------------------------------------------------------------
-
-
-Trace = list[list[str]]
-
-
-def distinguishing_trace(a: DFA, b: DFA) -> Trace | None:
-    """The shortest non-empty trace accepted by exactly one of ``a`` and ``b`` (same atoms), or None.
-
-    Breadth-first search of the product automaton; each step is a set of true atoms, listed sorted.
-    Among traces of the same length, valuations with fewer true atoms are tried first.
-    """
-    if tuple(a.atoms) != tuple(b.atoms):
-        raise ValueError(f"the DFAs have different atoms: {a.atoms} vs {b.atoms}")
-    atoms = list(a.atoms)
-    valuations = sorted(range(2 ** len(atoms)), key=lambda v: (v.bit_count(), v))
-    acc_a, acc_b = set(a.accepting), set(b.accepting)
-    start = (a.initial, b.initial)
-    parent: dict[tuple[int, int], tuple[tuple[int, int], int] | None] = {start: None}
-    queue = deque([start])
-    while queue:
-        pair = queue.popleft()
-        row_a, row_b = a.transitions[pair[0]], b.transitions[pair[1]]
-        for v in valuations:
-            nxt = (row_a[v], row_b[v])
-            if (nxt[0] in acc_a) != (nxt[1] in acc_b):
-                return _trace(parent, pair, [v], atoms)
-            if nxt not in parent:
-                parent[nxt] = (pair, v)
-                queue.append(nxt)
-    return None
-
-
-def _trace(parent, pair, tail: list[int], atoms: Sequence[str]) -> Trace:
-    steps = list(tail)
-    while parent[pair] is not None:
-        pair, v = parent[pair]
-        steps.append(v)
-    steps.reverse()
-    return [[atoms[i] for i in range(len(atoms)) if v >> i & 1] for v in steps]
-
-
-@lru_cache(maxsize=8192)
 def compare(gold: str, candidate: str) -> tuple[bool, Trace | None, str | None]:
     """(equivalent, shortest distinguishing trace, which side accepts it: "gold" or "translation")."""
-    from rbplatform.logic import compile_dfa, evaluate
+    from rbplatform.logic import evaluate, shortest_difference
 
     f, g = _parse(gold), _parse(candidate)
-    atoms = sorted(f.atoms | g.atoms)
-    if len(atoms) > MAX_CHECK_ATOMS:
-        raise RbpError(f"cannot check equivalence over {len(atoms)} atoms (at most {MAX_CHECK_ATOMS})")
-    trace = distinguishing_trace(compile_dfa(f, atoms=atoms), compile_dfa(g, atoms=atoms))
+    trace = shortest_difference(f, g)
     if trace is None:
         return True, None, None
     return False, trace, "gold" if evaluate(f, [set(s) for s in trace]) else "translation"

@@ -11,6 +11,7 @@ True
 
 from .compiler import DEFAULT_MAX_STATES, AtomsError, TooManyStatesError, compile_dfa
 from .dfa import DFA, MAX_DENSE_ENTRIES, DenseTableError, pack_valuations
+from .equivalence import UndecidedError, distinguishing_trace, equivalent, shortest_difference
 from .parser import FormulaSyntaxError, parse
 from .products import DFAStack, common_atoms, product, product_states, stack
 from .semantics import evaluate, evaluate_prefixes
@@ -27,8 +28,11 @@ __all__ = [
     "FormulaSyntaxError",
     "Regex",
     "TooManyStatesError",
+    "UndecidedError",
     "common_atoms",
     "compile_dfa",
+    "distinguishing_trace",
+    "equivalent",
     "evaluate",
     "evaluate_prefixes",
     "nnf",
@@ -36,6 +40,7 @@ __all__ = [
     "parse",
     "product",
     "product_states",
+    "shortest_difference",
     "simplify",
     "stack",
 ]

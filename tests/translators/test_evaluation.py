@@ -10,11 +10,10 @@ from rbplatform.evaluation import (
     Example,
     compare,
     dataset_vocabulary,
-    distinguishing_trace,
     evaluate,
     load_dataset,
 )
-from rbplatform.logic import DFA, parse
+from rbplatform.logic import DFA, distinguishing_trace, parse
 from rbplatform.translate import Reading, Translation, TranslationError
 
 

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from collections import deque
-from functools import lru_cache
 from typing import TYPE_CHECKING
 
 from rbplatform.errors import RbpError
@@ -11,49 +9,21 @@ from rbplatform.errors import RbpError
 if TYPE_CHECKING:
     from rbplatform.logic import Formula
 
-MAX_MERGE_ATOMS = 12
+MAX_MERGE_ATOMS = 12  # above this, readings are kept apart rather than compared (too costly to decide)
 
 
-@lru_cache(maxsize=4096)
-def _dfa(formula: Formula, atoms: tuple[str, ...]):
-    from rbplatform.logic import compile_dfa
-
-    return compile_dfa(formula, atoms=list(atoms))
-
-
-def _formula(f: Formula | str) -> Formula:
+def equivalent(a: Formula | str, b: Formula | str) -> bool:
+    """Whether ``a`` and ``b`` accept the same non-empty finite traces; False when too large to say."""
+    from rbplatform.logic import equivalent as same_language
     from rbplatform.logic import parse
 
-    return parse(f) if isinstance(f, str) else f
-
-
-@lru_cache(maxsize=4096)
-def equivalent(a: Formula | str, b: Formula | str) -> bool:
-    """Whether formulas ``a`` and ``b`` accept the same non-empty finite traces."""
-    a, b = _formula(a), _formula(b)
-    if a is b:
-        return True
-    atoms = tuple(sorted(a.atoms | b.atoms))
-    if len(atoms) > MAX_MERGE_ATOMS:
-        return False  # too large to decide cheaply: keep both readings
+    a, b = (parse(f) if isinstance(f, str) else f for f in (a, b))
+    if len(a.atoms | b.atoms) > MAX_MERGE_ATOMS:
+        return False
     try:
-        da, db = _dfa(a, atoms), _dfa(b, atoms)
+        return same_language(a, b)
     except RbpError:  # e.g. over the compiler's state budget: keep both readings
         return False
-    acc_a, acc_b = set(da.accepting), set(db.accepting)
-    start = (da.initial, db.initial)
-    seen, queue = {start}, deque([start])
-    while queue:
-        qa, qb = queue.popleft()
-        row_a, row_b = da.transitions[qa], db.transitions[qb]
-        for v in range(2 ** len(atoms)):
-            pair = (row_a[v], row_b[v])
-            if (pair[0] in acc_a) != (pair[1] in acc_b):
-                return False
-            if pair not in seen:
-                seen.add(pair)
-                queue.append(pair)
-    return True
 
 
 def merge(scored: list[tuple[Formula, float]]) -> list[tuple[Formula, float, list[Formula]]]:
