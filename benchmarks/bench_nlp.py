@@ -36,7 +36,7 @@ LOAD = (
 def sentences() -> list[tuple[str, object]]:
     from rbp_babyai.dataset import babyai_levels, build
     from rbp_babyai.vocabulary import VOCABULARY
-    from rbplatform.evaluation import Example, dataset_vocabulary
+    from rbplatform.translator_eval import Example, dataset_vocabulary
     from rbplatform.vocabulary import Vocabulary
 
     out: list[tuple[str, object]] = [(r["nl"], VOCABULARY) for r in build(babyai_levels(), seeds=2)]

@@ -3,9 +3,10 @@
     .venv/bin/python benchmarks/bench_translators.py [--seeds 20] [--repeats 5] [--translators cfg,lambda]
 
 The data set is ``rbp_babyai.dataset.build`` over every registered BabyAI level (a level's repeated missions
-kept once). For each translator it runs the harness once (``rbplatform.evaluation.evaluate``: accuracy,
-untranslatable sentences) and then times ``translate`` on every sentence ``--repeats`` times, one sentence
-after another in this process, after one warm-up pass; the per-sentence latency is the median over the
+kept once). For each translator it runs the harness once
+(``rbplatform.translator_eval.evaluate_translator``: accuracy, untranslatable sentences) and then times
+``translate`` on every sentence ``--repeats`` times, one sentence after another in this process, after
+one warm-up pass; the per-sentence latency is the median over the
 repeats. As a reference measured in the same run it times ``rbplatform.logic.parse`` of each gold formula
 (what reading the answer alone costs). It prints a markdown table and writes the raw numbers to
 ``benchmarks/results/bench_translators.json``.
@@ -65,8 +66,8 @@ def main(argv: list[str] | None = None) -> int:
     from rbp_babyai.dataset import babyai_levels, build
     from rbplatform import plugins
     from rbplatform.errors import RbpError
-    from rbplatform.evaluation import Example, evaluate
     from rbplatform.logic import parse
+    from rbplatform.translator_eval import Example, evaluate_translator
 
     rows = build(babyai_levels(), args.seeds)
     examples = [Example(r["nl"], r["ltl"], r["category"], i + 1) for i, r in enumerate(rows)]
@@ -89,7 +90,7 @@ def main(argv: list[str] | None = None) -> int:
         except RbpError as exc:
             print(f"skipping {name}: {exc}", file=sys.stderr)
             continue
-        report = evaluate(translator, examples, vocab, dataset="BabyAI missions")
+        report = evaluate_translator(translator, examples, vocab, dataset="BabyAI missions")
 
         def once(text, translator=translator):
             with contextlib.suppress(RbpError):

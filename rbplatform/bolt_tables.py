@@ -23,12 +23,15 @@ however many bolts there are.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import torch
 
-from rbplatform.bolts import Bolt, MultiBolt, RuleAutomaton
+from rbplatform.bolts import Bolt, MultiBolt, as_multibolt
+from rbplatform.errors import BoltError
+from rbplatform.reward_modes import RuleAutomaton, transition_rewards
 
 N_COLUMNS = 5
 _STATE, _REWARD, _ACCEPTING, _DEAD, _STOP = range(N_COLUMNS)
@@ -42,52 +45,15 @@ JOINT_MAX_BYTES = 1 << 25  # tabulate the bolts jointly when that table takes at
 def rule_rows(auto: RuleAutomaton, bolt: Bolt, reward: float, stride: int) -> np.ndarray:
     """``[S * 2**k * 3, 5]``: the rows of one rule, indexed ``(q * 2**k + v) * 3 + e``."""
     table = auto.table
-    shape = table.shape
-    acc2 = auto.accepting[table]
-    dist = auto.distance()
-    dead = np.isinf(dist)
-    dead1, dead2 = np.broadcast_to(dead[:, None], shape), dead[table]
-    enters_dead = ~dead1 & dead2
-    stop = enters_dead & bolt.terminate_on_violation
-
-    step = np.zeros(shape)  # paid on every transition
-    if_done = np.zeros(shape)  # paid when the episode ends on this transition
-    if_terminated = np.zeros(shape)  # paid when it terminates (not truncated) on it
-    base = bolt.shaping_base if bolt.mode == "shaping" else bolt.mode
-    if base == "every_step":
-        step += reward * acc2
-    elif base == "on_accept":
-        step += reward * (auto.paid[table] & ~auto.paid[:, None])
-    elif base == "terminal":
-        if_done += reward * acc2
-    elif base == "progress":
-        d0 = dist[auto.initial]
-        scale = max(d0 if np.isfinite(d0) else 1.0, 1.0)
-        live = ~dead1 & ~dead2
-        d1 = np.where(live, np.broadcast_to(dist[:, None], shape), 0.0)
-        d2 = np.where(live, dist[table], 0.0)
-        step += reward * (d1 - d2) / scale
-    if bolt.mode == "shaping":
-        phi = potential(dist, reward)
-        step += bolt.gamma * phi[table] - phi[:, None]
-        if_terminated -= bolt.gamma * phi[table]  # Φ = 0 once the episode has terminated
-    step += bolt.violation * enters_dead
-
-    rows = np.zeros((*shape, ENDS, N_COLUMNS))
+    paid = transition_rewards(auto, reward, bolt.reward_mode)
+    rows = np.zeros((*table.shape, ENDS, N_COLUMNS))
     for end in range(ENDS):
-        rows[:, :, end, _REWARD] = step + if_done * (end >= 1) + if_terminated * (end == 2)
+        rows[:, :, end, _REWARD] = paid.always + paid.if_done * (end >= 1) + paid.if_terminated * (end == 2)
     rows[..., _STATE] = (table * stride)[..., None]
-    rows[..., _ACCEPTING] = acc2[..., None]
-    rows[..., _DEAD] = dead2[..., None]
-    rows[..., _STOP] = stop[..., None]
+    rows[..., _ACCEPTING] = auto.accepting[table][..., None]
+    rows[..., _DEAD] = auto.dead()[table][..., None]
+    rows[..., _STOP] = (paid.enters_dead & bolt.reward_mode.terminate_on_violation)[..., None]
     return rows.reshape(-1, N_COLUMNS)
-
-
-def potential(dist: np.ndarray, reward: float) -> np.ndarray:
-    """Φ(q) = r·(1 − d(q)/D), D one more than the largest finite distance; 0 in dead states."""
-    finite = dist[np.isfinite(dist)]
-    horizon = (finite.max() if finite.size else 0.0) + 1.0
-    return np.where(np.isinf(dist), 0.0, reward * (1.0 - np.minimum(dist, horizon) / horizon))
 
 
 @dataclass
@@ -151,7 +117,7 @@ class BoltTables(torch.nn.Module):
         thresholds = np.concatenate([rule_counts - 0.5, np.full(n_bolts + 1, 0.5)])
         self.onehot_size = int(sizes.sum())
         self._eye = np.eye(self.onehot_size, dtype=np.float32) if self.onehot_size <= EYE_MAX else None
-        self.can_stop = any(b.terminate_on_violation for b in bolts)
+        self.can_stop = any(b.reward_mode.terminate_on_violation for b in bolts)
         self._np = {
             "pack": pack,
             "columns": columns,
@@ -398,3 +364,59 @@ class BoltTables(torch.nn.Module):
             return torch.from_numpy(self._onehot_numpy(state.numpy()))
         out = torch.zeros((*state.shape[:-1], self.onehot_size), device=state.device)
         return out.scatter_(-1, state + self.state_offset, 1.0)
+
+
+@dataclass
+class Episode:
+    """A trace run through a multi-bolt: per transition, each bolt's state, reward and flags."""
+
+    states: list[tuple[int, ...]]
+    rewards: list[tuple[float, ...]]
+    satisfied: list[tuple[bool, ...]]
+    violated: list[tuple[bool, ...]]
+    stopped: bool
+
+    @property
+    def returns(self) -> tuple[float, ...]:
+        """Undiscounted sum of each bolt's rewards."""
+        return tuple(float(sum(col)) for col in zip(*self.rewards, strict=True)) if self.rewards else ()
+
+
+def run_trace(
+    bolts: Bolt | MultiBolt | Iterable[Bolt], trace: Sequence[Iterable[str]], end: str | None = "terminated"
+) -> Episode:
+    """Feed a trace (the true atoms after each action) through the bolts' batched step.
+
+    ``end`` says how the episode ends after the last transition: ``"terminated"``, ``"truncated"`` or
+    ``None`` (it goes on). A bolt that terminates on violation stops the trace early.
+
+    >>> from rbplatform.bolts import Bolt
+    >>> run_trace(Bolt([("F(a & X b)", 1.0)], mode="on_accept"), [{"a"}, {"b"}, set()]).rewards
+    [(0.0,), (1.0,), (0.0,)]
+    """
+    if end not in ("terminated", "truncated", None):
+        raise BoltError(f"end must be 'terminated', 'truncated' or None, not {end!r}")
+    multibolt = as_multibolt(bolts)
+    tables = BoltTables(multibolt)
+    index = {a: i for i, a in enumerate(multibolt.atoms)}
+    state = tables.initial.clone()
+    episode = Episode([], [], [], [], False)
+    for t, true_atoms in enumerate(trace):
+        fluents = torch.zeros(len(index), dtype=torch.bool)
+        for atom in true_atoms:
+            if atom not in index:
+                raise BoltError(f"trace step {t}: atom {atom!r} is not one of the bolts' {multibolt.atoms}")
+            fluents[index[atom]] = True
+        last = t == len(trace) - 1
+        done = torch.tensor([last and end is not None])
+        terminated = torch.tensor([last and end == "terminated"])
+        out = tables.step(state, fluents, done, terminated)
+        state = out.state
+        episode.states.append(tuple(state.tolist()))
+        episode.rewards.append(tuple(out.reward.tolist()))
+        episode.satisfied.append(tuple(out.satisfied.tolist()))
+        episode.violated.append(tuple(out.violated.tolist()))
+        if out.stop.item():
+            episode.stopped = True
+            break
+    return episode

@@ -1,29 +1,16 @@
-"""Restraining bolts: rules (φᵢ, rᵢ) grounded by a fluent extractor, their reward modes, and multi-bolts.
+"""Restraining bolts: rules (φᵢ, rᵢ) grounded by a fluent extractor, and multi-bolts.
 
 A restraining bolt RB = ⟨L, {(φᵢ, rᵢ)}⟩ (De Giacomo et al., ICAPS 2019) pairs a fluent extractor ``L`` — here
 the name of a ``rbplatform.fluents`` plugin — with rules: an LTLf/LDLf formula φᵢ, compiled to a minimal DFA,
-and a reward rᵢ. The bolt's state is the mixed-radix product of its rules' DFA states (rule 0 is the least
-significant digit); a :class:`MultiBolt` combines several bolts the same way. Every bolt reward belongs to a
-transition: the automata read the fluents *after* each action, and reset puts them in their initial states.
+and a reward rᵢ, paid as the bolt's reward mode says (:mod:`rbplatform.reward_modes`). The bolt's state is
+the mixed-radix product of its rules' DFA states (rule 0 is the least significant digit); a
+:class:`MultiBolt` combines several bolts the same way. Every bolt reward belongs to a transition: the
+automata read the fluents *after* each action, and reset puts them in their initial states.
+:mod:`rbplatform.bolt_tables` steps them; :mod:`rbplatform.bolt_specs` builds them from configuration.
 
-Reward modes (one per bolt; ``d(q)`` is a rule's distance to acceptance, ``F`` its accepting states):
-
-``terminal``    rᵢ on the last transition of an episode (done, truncation included) if q'ᵢ ∈ Fᵢ.
-``on_accept``   rᵢ the first time φᵢ accepts; the rule's state then remembers it was paid, so the
-                reward stays a function of the (observed) automaton state.
-``every_step``  rᵢ on every transition into an accepting state — the paper's R' = Σ_{i: q'ᵢ∈Fᵢ} rᵢ.
-``progress``    rᵢ·(d(q) − d(q'))/max(d(q₀), 1) between live states: moving closer pays, moving away costs
-                as much, so loops earn nothing and an episode that ends accepting has earned exactly rᵢ.
-``shaping``     the ``shaping_base`` reward plus γΦ(q') − Φ(q), Φ(q) = rᵢ·(1 − d(q)/D) with D one more than
-                the largest finite distance and Φ = 0 in dead states and after termination (Ng et al. 1999;
-                Φ(terminal) = 0 keeps the shaped return a constant offset in episodic tasks, Grześ 2017).
-
-``violation`` is added each time a rule enters a dead state (no accepting state reachable any more); with
-``terminate_on_violation`` that transition also ends the episode (``terminated``).
-
->>> bolt = Bolt([("F(at_box)", 0.5), ("G(at_box -> X opened_box)", 1.0)], fluents="babyai")  # doctest: +SKIP
->>> bolt.atoms                                                                            # doctest: +SKIP
-('at_box', 'opened_box')
+>>> bolt = Bolt([("F(at_box)", 0.5), ("G(at_box -> X opened_box)", 1.0)])
+>>> bolt.atoms, bolt.radices, bolt.num_states
+(('at_box', 'opened_box'), (2, 3), 6)
 """
 
 from __future__ import annotations
@@ -34,29 +21,19 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import torch
 
 from rbplatform import plugins
-from rbplatform.errors import RbpError
+from rbplatform.errors import BoltError, RbpError
+from rbplatform.reward_modes import RewardMode, RuleAutomaton
 
 if TYPE_CHECKING:
-    from rbplatform.bolt_tables import BoltTables
     from rbplatform.fluents import FluentExtractor
     from rbplatform.logic import DFA, Formula
     from rbplatform.translate import Translation
 
-MODES = ("terminal", "on_accept", "every_step", "progress", "shaping")
-SHAPING_BASES = ("terminal", "on_accept", "every_step")
-MAX_RULE_ATOMS = 14  # a rule's dense table has 2**k columns
+__all__ = ["Bolt", "BoltError", "FluentFactory", "MultiBolt", "Rule"]
+
 MAX_BOLT_STATES = 1 << 16  # the one-hot an agent reads has this many entries at most
-
-
-class BoltError(RbpError):
-    """A bolt that cannot be built as asked."""
-
-
-def _formula_text(formula: Any) -> str:
-    return str(formula)
 
 
 def _compile(formula: str | Formula, where: str) -> DFA:
@@ -70,11 +47,18 @@ def _compile(formula: str | Formula, where: str) -> DFA:
 
 @dataclass(frozen=True)
 class Rule:
-    """One (φ, r) pair of a bolt: the formula's text, its reward and its minimal DFA."""
+    """One (φ, r) pair of a bolt: the formula's text, its reward, its minimal DFA, and where it came from.
+
+    ``sentence``, ``translation`` and ``reading`` record the English a rule was translated from (the
+    reading is the index of the chosen reading, best first).
+    """
 
     formula: str
     reward: float
     dfa: DFA
+    sentence: str | None = None
+    translation: Translation | None = None
+    reading: int = 0
 
     @classmethod
     def make(cls, spec: Any, where: str = "rule") -> Rule:
@@ -101,81 +85,21 @@ class Rule:
             raise BoltError(f"{where}: reward {reward!r} is not a number") from None
         if hasattr(formula, "table") and hasattr(formula, "accepting_mask"):
             return cls(f"<dfa over {', '.join(formula.atoms) or 'no atoms'}>", reward, formula)
-        return cls(_formula_text(formula), reward, _compile(formula, where))
+        return cls(str(formula), reward, _compile(formula, where))
+
+    @classmethod
+    def translated(
+        cls, translation: Translation, reward: float, reading: int = 0, where: str = "rule"
+    ) -> Rule:
+        """The rule of one reading of a translated sentence."""
+        formula = translation.readings[reading].formula
+        return cls(
+            str(formula), float(reward), _compile(formula, where), translation.text, translation, reading
+        )
 
     @property
     def atoms(self) -> tuple[str, ...]:
         return tuple(self.dfa.atoms)
-
-
-@dataclass(frozen=True)
-class RuleAutomaton:
-    """A rule's DFA as dense numpy tables, with what the reward modes need (one per rule and mode).
-
-    ``paid`` marks the states in which an ``on_accept`` reward has been paid (the DFA crossed with one bit);
-    it is all False in the other modes.
-    """
-
-    atoms: tuple[str, ...]
-    table: np.ndarray  # int64 [S, 2**k]
-    accepting: np.ndarray  # bool [S]
-    initial: int
-    paid: np.ndarray  # bool [S]
-
-    @classmethod
-    def of(cls, rule: Rule, mode: str, where: str) -> RuleAutomaton:
-        dfa = rule.dfa
-        if len(dfa.atoms) > MAX_RULE_ATOMS:
-            raise BoltError(
-                f"{where}: formula {rule.formula!r} has {len(dfa.atoms)} atoms; a bolt steps rules through "
-                f"dense tables of 2**k columns, so at most {MAX_RULE_ATOMS} atoms per rule — split it into "
-                "several rules"
-            )
-        table = torch.as_tensor(dfa.table).to("cpu", torch.int64).numpy().copy()
-        accepting = torch.as_tensor(dfa.accepting_mask).to("cpu", torch.bool).numpy().copy()
-        paid = np.zeros(len(accepting), dtype=bool)
-        auto = cls(tuple(dfa.atoms), table, accepting, int(dfa.initial), paid)
-        return auto.with_paid_bit() if mode == "on_accept" else auto
-
-    @property
-    def num_states(self) -> int:
-        return len(self.accepting)
-
-    def with_paid_bit(self) -> RuleAutomaton:
-        """The product with a bit that is set on the first transition into an accepting state."""
-        start = (self.initial, False)
-        index = {start: 0}
-        order = [start]
-        rows: list[list[int]] = []
-        for q, paid in order:  # grows while we iterate: a breadth-first search of reachable pairs
-            row = []
-            for q2 in self.table[q].tolist():
-                nxt = (q2, paid or bool(self.accepting[q2]))
-                if nxt not in index:
-                    index[nxt] = len(order)
-                    order.append(nxt)
-                row.append(index[nxt])
-            rows.append(row)
-        return RuleAutomaton(
-            self.atoms,
-            np.array(rows, dtype=np.int64),
-            np.array([self.accepting[q] for q, _ in order], dtype=bool),
-            0,
-            np.array([p for _, p in order], dtype=bool),
-        )
-
-    def distance(self) -> np.ndarray:
-        """Fewest transitions to an accepting state (``inf`` in dead states)."""
-        dist = np.where(self.accepting, 0.0, np.inf)
-        for _ in range(self.num_states):
-            new = np.minimum(dist, 1.0 + dist[self.table].min(axis=1))
-            if np.array_equal(new, dist):
-                break
-            dist = new
-        return dist
-
-    def dead(self) -> np.ndarray:
-        return np.isinf(self.distance())
 
 
 class Bolt:
@@ -185,7 +109,7 @@ class Bolt:
         rules: ``(formula, reward)`` pairs (formula text, ``Formula`` or ``DFA``), dicts or :class:`Rule`.
         fluents: the ``rbplatform.fluents`` plugin that grounds the atoms (checked against its vocabulary);
             ``None`` for a bolt whose fluents some other code provides.
-        mode: one of :data:`MODES`.
+        mode: one of :data:`rbplatform.reward_modes.MODES`.
         violation: reward added whenever a rule enters a dead state (e.g. ``-1.0``).
         terminate_on_violation: end the episode (``terminated``) on that transition.
         gamma: the discount of potential-based shaping — must equal the agent's.
@@ -205,31 +129,20 @@ class Bolt:
         shaping_base: str = "terminal",
         name: str = "bolt",
     ):
-        if mode not in MODES:
-            raise BoltError(f"bolt {name!r}: unknown reward mode {mode!r} (choose one of {', '.join(MODES)})")
-        if shaping_base not in SHAPING_BASES:
-            raise BoltError(
-                f"bolt {name!r}: shaping_base {shaping_base!r} must be one of {', '.join(SHAPING_BASES)}"
-            )
-        if not 0.0 <= gamma <= 1.0:
-            raise BoltError(f"bolt {name!r}: gamma {gamma} is not in [0, 1]")
+        self.reward_mode = RewardMode(
+            mode, shaping_base, float(gamma), float(violation), bool(terminate_on_violation)
+        )
+        self.reward_mode.check(f"bolt {name!r}")
         self.name = name
         self.rules = tuple(Rule.make(r, f"bolt {name!r}, rule {i}") for i, r in enumerate(rules))
         if not self.rules:
             raise BoltError(f"bolt {name!r} has no rules")
         self.fluents = fluents
-        self.mode = mode
-        self.violation = float(violation)
-        self.terminate_on_violation = bool(terminate_on_violation)
-        self.gamma = float(gamma)
-        self.shaping_base = shaping_base
         self.atoms = tuple(sorted({a for rule in self.rules for a in rule.atoms}))
-        self.sentences: tuple[str, ...] = ()  # the English a sentence bolt was translated from
-        self.translations: tuple[Translation, ...] = ()
         if fluents is not None:
             plugins.load("fluents", fluents).vocabulary().check(self.atoms)
         self.automata = tuple(
-            RuleAutomaton.of(r, self._automaton_mode, f"bolt {name!r}, rule {i}")
+            RuleAutomaton.of(r.dfa, self.reward_mode.base, f"bolt {name!r}, rule {i} ({r.formula})")
             for i, r in enumerate(self.rules)
         )
         self.radices = tuple(a.num_states for a in self.automata)
@@ -241,19 +154,17 @@ class Bolt:
             )
 
     @property
-    def _automaton_mode(self) -> str:
-        return self.shaping_base if self.mode == "shaping" else self.mode
+    def mode(self) -> str:
+        return self.reward_mode.mode
 
-    @classmethod
-    def from_translation(
-        cls, translation: Translation | Sequence[Translation], reward: float = 1.0, **options: Any
-    ) -> Bolt:
-        """One rule per translation (its best reading), each with ``reward``."""
-        items = [translation] if hasattr(translation, "readings") else list(translation)
-        bolt = cls([(t.formula, reward) for t in items], **options)
-        bolt.sentences = tuple(t.text for t in items)
-        bolt.translations = tuple(items)
-        return bolt
+    @property
+    def sentences(self) -> tuple[str, ...]:
+        """The English the rules were translated from (empty for a bolt given as formulas)."""
+        return tuple(r.sentence for r in self.rules if r.sentence is not None)
+
+    @property
+    def translations(self) -> tuple[Translation, ...]:
+        return tuple(r.translation for r in self.rules if r.translation is not None)
 
     def encode(self, rule_states: Sequence[int]) -> int:
         """The bolt's mixed-radix state of its rules' states (rule 0 least significant)."""
@@ -340,12 +251,6 @@ class MultiBolt:
             groups.setdefault(self.fluent_plugins[atom], []).append(atom)  # type: ignore[arg-type]
         return FluentFactory(tuple((p, tuple(a)) for p, a in groups.items()), self.atoms)
 
-    def tables(self) -> BoltTables:
-        """The stacked tensors that step every rule of every bolt at once."""
-        from rbplatform.bolt_tables import BoltTables
-
-        return BoltTables(self)
-
 
 def _renamed(bolt: Bolt, name: str) -> Bolt:
     clone = object.__new__(Bolt)
@@ -398,105 +303,3 @@ class _ConcatExtractor:
 
     def step(self, env: Any, action: Any) -> np.ndarray:
         return np.concatenate([p.step(env, action) for p in self.parts])[self._order]
-
-
-@dataclass
-class Episode:
-    """A trace run through a multi-bolt: per transition, each bolt's state, reward and flags."""
-
-    states: list[tuple[int, ...]]
-    rewards: list[tuple[float, ...]]
-    satisfied: list[tuple[bool, ...]]
-    violated: list[tuple[bool, ...]]
-    stopped: bool
-
-    @property
-    def returns(self) -> tuple[float, ...]:
-        """Undiscounted sum of each bolt's rewards."""
-        return tuple(float(sum(col)) for col in zip(*self.rewards, strict=True)) if self.rewards else ()
-
-
-def run_trace(
-    bolts: Bolt | MultiBolt | Iterable[Bolt], trace: Sequence[Iterable[str]], end: str | None = "terminated"
-) -> Episode:
-    """Feed a trace (the true atoms after each action) through the bolts' batched step.
-
-    ``end`` says how the episode ends after the last transition: ``"terminated"``, ``"truncated"`` or
-    ``None`` (it goes on). A bolt that terminates on violation stops the trace early.
-    """
-    if end not in ("terminated", "truncated", None):
-        raise BoltError(f"end must be 'terminated', 'truncated' or None, not {end!r}")
-    multibolt = as_multibolt(bolts)
-    tables = multibolt.tables()
-    index = {a: i for i, a in enumerate(multibolt.atoms)}
-    state = tables.initial.clone()
-    episode = Episode([], [], [], [], False)
-    for t, true_atoms in enumerate(trace):
-        fluents = torch.zeros(len(index), dtype=torch.bool)
-        for atom in true_atoms:
-            if atom not in index:
-                raise BoltError(f"trace step {t}: atom {atom!r} is not one of the bolts' {multibolt.atoms}")
-            fluents[index[atom]] = True
-        last = t == len(trace) - 1
-        done = torch.tensor([last and end is not None])
-        terminated = torch.tensor([last and end == "terminated"])
-        out = tables.step(state, fluents, done, terminated)
-        state = out.state
-        episode.states.append(tuple(state.tolist()))
-        episode.rewards.append(tuple(out.reward.tolist()))
-        episode.satisfied.append(tuple(out.satisfied.tolist()))
-        episode.violated.append(tuple(out.violated.tolist()))
-        if out.stop.item():
-            episode.stopped = True
-            break
-    return episode
-
-
-# ----------------------------------------------------------------------------------------------------
-# Factories registered in the ``rbplatform.bolts`` entry-point group
-
-
-def formula_bolt(
-    rules: Iterable[Any] | None = None,
-    *,
-    formula: str | None = None,
-    reward: float = 1.0,
-    fluents: str | None = None,
-    **options: Any,
-) -> Bolt:
-    """A bolt from formulas: ``rules=[(formula, reward), ...]`` or one ``formula`` with ``reward``.
-
-    Options given as ``None`` (unset configuration keys) take the :class:`Bolt` defaults.
-    """
-    options = {k: v for k, v in options.items() if v is not None}
-    if (rules is None) == (formula is None):
-        raise BoltError(
-            "the formula bolt takes either rules=[(formula, reward), ...] or formula=..., not both"
-        )
-    return Bolt(rules if rules is not None else [(formula, reward)], fluents=fluents, **options)
-
-
-def sentence_bolt(
-    sentences: str | Iterable[str],
-    *,
-    translator: str,
-    fluents: str,
-    reward: float | Sequence[float] = 1.0,
-    translator_options: Mapping[str, Any] | None = None,
-    **options: Any,
-) -> Bolt:
-    """A bolt from English: each sentence is translated by the named translator plugin, one rule each."""
-    options = {k: v for k, v in options.items() if v is not None}
-    texts = [sentences] if isinstance(sentences, str) else list(sentences)
-    rewards = [reward] * len(texts) if isinstance(reward, int | float) else list(reward)
-    if len(rewards) != len(texts):
-        raise BoltError(f"{len(texts)} sentences but {len(rewards)} rewards")
-    vocabulary = plugins.load("fluents", fluents).vocabulary()
-    engine = plugins.load("translators", translator)(**dict(translator_options or {}))
-    translations = [engine.translate(text, vocabulary) for text in texts]
-    bolt = Bolt(
-        [(t.formula, r) for t, r in zip(translations, rewards, strict=True)], fluents=fluents, **options
-    )
-    bolt.sentences = tuple(texts)
-    bolt.translations = tuple(translations)
-    return bolt

@@ -12,9 +12,9 @@ every sub-environment with one gather, and writes
 
 A bolt with ``terminate_on_violation`` sets ``terminated`` and ``done`` on the violating transition.
 
->>> bolt = Bolt([("F(at_red) & F(at_blue)", 1.0)], fluents="corridor", mode="on_accept")  # doctest: +SKIP
->>> env = make_env("corridor", "corridor-8", bolt, num_envs=16)                      # doctest: +SKIP
->>> env.rollout(20)["next", "bolt_reward"].shape                                   # doctest: +SKIP
+>>> bolt = Bolt([("F(at_red) & F(at_blue)", 1.0)], fluents="corridor", mode="on_accept")
+>>> env = make_env("corridor", "corridor-8", bolt, num_envs=16)   # the template plugin's corridor
+>>> env.rollout(20, break_when_any_done=False)["next", "bolt_reward"].shape
 torch.Size([16, 20, 1])
 """
 
@@ -26,17 +26,22 @@ from typing import Any
 import torch
 from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Binary, Bounded, Composite, Unbounded
-from torchrl.envs import EnvBase, Transform, TransformedEnv
+from torchrl.envs import Compose, EnvBase, Transform, TransformedEnv
 
 from rbplatform import plugins
-from rbplatform.bolts import Bolt, BoltError, MultiBolt, as_multibolt
-
-STATE_KEY = "automaton_state"
-ONEHOT_KEY = "automaton_onehot"
-REWARD_KEY = "bolt_reward"
-SATISFIED_KEY = "bolt_satisfied"
-VIOLATED_KEY = "bolt_violated"
-OUT_KEYS = (STATE_KEY, ONEHOT_KEY, REWARD_KEY, SATISFIED_KEY, VIOLATED_KEY)
+from rbplatform.bolt_tables import BoltTables
+from rbplatform.bolts import Bolt, MultiBolt, as_multibolt
+from rbplatform.errors import BoltError
+from rbplatform.keys import (
+    AUTOMATON_ONEHOT,
+    AUTOMATON_STATE,
+    BOLT_OUTPUTS,
+    BOLT_REWARD,
+    BOLT_SATISFIED,
+    BOLT_VIOLATED,
+    FLUENTS,
+)
+from rbplatform.presence import PresenceFluents, SplitPresence
 
 
 def _entries(td: TensorDictBase, device: torch.device) -> dict | None:
@@ -63,13 +68,13 @@ class BoltTransform(Transform):
     def __init__(
         self,
         bolts: Bolt | MultiBolt | Iterable[Bolt],
-        fluents_key: str = "fluents",
+        fluents_key: str = FLUENTS,
         *,
         keep_fluents: bool = False,
     ):
-        super().__init__(in_keys=[fluents_key], out_keys=list(OUT_KEYS))
+        super().__init__(in_keys=[fluents_key], out_keys=list(BOLT_OUTPUTS))
         self.multibolt = as_multibolt(bolts)
-        self.tables = self.multibolt.tables()
+        self.tables = BoltTables(self.multibolt)
         # the hot path reads a plain attribute, not nn.Module's __getattr__ for a child module
         object.__setattr__(self, "_tables", self.tables)
         self.fluents_key = fluents_key
@@ -109,7 +114,7 @@ class BoltTransform(Transform):
         fluents = entries.get(key) if self.keep_fluents else entries.pop(key, None)
         if fluents is None:
             self._no_fluents()
-        state = tensordict.get(STATE_KEY, None)
+        state = tensordict.get(AUTOMATON_STATE, None)
         if state is None:  # a step from a tensordict that never saw reset: the automata are at q0
             state = tables.initial.expand(*fluents.shape[:-1], tables.n_bolts)
         done = entries["done"]
@@ -122,11 +127,11 @@ class BoltTransform(Transform):
         entries.update(
             {
                 "reward": reward + out.total,
-                STATE_KEY: out.state,
-                ONEHOT_KEY: out.onehot,
-                REWARD_KEY: out.reward,
-                SATISFIED_KEY: out.satisfied,
-                VIOLATED_KEY: out.violated,
+                AUTOMATON_STATE: out.state,
+                AUTOMATON_ONEHOT: out.onehot,
+                BOLT_REWARD: out.reward,
+                BOLT_SATISFIED: out.satisfied,
+                BOLT_VIOLATED: out.violated,
             }
         )
         return next_tensordict
@@ -140,7 +145,7 @@ class BoltTransform(Transform):
         if fluents is None:
             self._no_fluents()
         tables = self._tables
-        state = tensordict.get(STATE_KEY, None)
+        state = tensordict.get(AUTOMATON_STATE, None)
         if state is None:
             state = tables.initial.expand(*fluents.shape[:-1], tables.n_bolts)
         done = next_tensordict.get("done")
@@ -151,11 +156,11 @@ class BoltTransform(Transform):
             next_tensordict.set("done", done | out.stop)
             next_tensordict.set("terminated", terminated | out.stop)
         next_tensordict.set("reward", reward + out.total)
-        next_tensordict.set(STATE_KEY, out.state)
-        next_tensordict.set(ONEHOT_KEY, out.onehot)
-        next_tensordict.set(REWARD_KEY, out.reward)
-        next_tensordict.set(SATISFIED_KEY, out.satisfied)
-        next_tensordict.set(VIOLATED_KEY, out.violated)
+        next_tensordict.set(AUTOMATON_STATE, out.state)
+        next_tensordict.set(AUTOMATON_ONEHOT, out.onehot)
+        next_tensordict.set(BOLT_REWARD, out.reward)
+        next_tensordict.set(BOLT_SATISFIED, out.satisfied)
+        next_tensordict.set(BOLT_VIOLATED, out.violated)
         return next_tensordict
 
     def _no_fluents(self):
@@ -189,11 +194,11 @@ class BoltTransform(Transform):
             shape = (*batch_size, t.n_bolts)
             state = t.initial.expand(shape).clone()
             cache[key] = {
-                STATE_KEY: state,
-                ONEHOT_KEY: t.onehot(state),
-                REWARD_KEY: torch.zeros(shape, dtype=self._reward_dtype, device=state.device),
-                SATISFIED_KEY: t.initial_satisfied.expand(shape).clone(),
-                VIOLATED_KEY: t.initial_violated.expand(shape).clone(),
+                AUTOMATON_STATE: state,
+                AUTOMATON_ONEHOT: t.onehot(state),
+                BOLT_REWARD: torch.zeros(shape, dtype=self._reward_dtype, device=state.device),
+                BOLT_SATISFIED: t.initial_satisfied.expand(shape).clone(),
+                BOLT_VIOLATED: t.initial_violated.expand(shape).clone(),
             }
         return cache[key]
 
@@ -222,19 +227,19 @@ class BoltTransform(Transform):
         batch, device, n = observation_spec.shape, observation_spec.device, self.num_bolts
         shape = (*batch, n)
         high = torch.tensor([b.num_states - 1 for b in self.multibolt.bolts], dtype=torch.int64)
-        observation_spec[STATE_KEY] = Bounded(
+        observation_spec[AUTOMATON_STATE] = Bounded(
             low=torch.zeros(shape, dtype=torch.int64),
             high=high.expand(shape).clone(),
             shape=shape,
             dtype=torch.int64,
             device=device,
         )
-        observation_spec[ONEHOT_KEY] = Bounded(
+        observation_spec[AUTOMATON_ONEHOT] = Bounded(
             low=0.0, high=1.0, shape=(*batch, self.tables.onehot_size), dtype=torch.float32, device=device
         )
-        observation_spec[REWARD_KEY] = Unbounded(shape=shape, dtype=self._reward_dtype, device=device)
-        observation_spec[SATISFIED_KEY] = Binary(n=n, shape=shape, dtype=torch.bool, device=device)
-        observation_spec[VIOLATED_KEY] = Binary(n=n, shape=shape, dtype=torch.bool, device=device)
+        observation_spec[BOLT_REWARD] = Unbounded(shape=shape, dtype=self._reward_dtype, device=device)
+        observation_spec[BOLT_SATISFIED] = Binary(n=n, shape=shape, dtype=torch.bool, device=device)
+        observation_spec[BOLT_VIOLATED] = Binary(n=n, shape=shape, dtype=torch.bool, device=device)
         return observation_spec
 
     def __repr__(self) -> str:
@@ -246,17 +251,30 @@ class BoltTransform(Transform):
 def make_env(
     env_plugin: str,
     env_id: str,
-    bolts: Bolt | MultiBolt | Iterable[Bolt],
+    bolts: Bolt | MultiBolt | Iterable[Bolt] = (),
     *,
     num_envs: int = 1,
     seed: int | None = None,
     device: str = "cpu",
+    count_possible: bool = False,
     **options: Any,
-) -> TransformedEnv:
-    """The ``rbplatform.envs`` plugin's environment with the bolts' fluent extractor and a BoltTransform."""
-    multibolt = as_multibolt(bolts)
+) -> EnvBase:
+    """The ``rbplatform.envs`` plugin's environment restrained by ``bolts``: their fluent extractor and a
+    :class:`BoltTransform` (the plain environment when there are none).
+
+    With ``count_possible`` the fluents plugins' ``can_satisfy`` hooks also fill ``bolt_possible``
+    (:mod:`rbplatform.presence`). ``options`` go to the plugin's ``make``.
+    """
     make = plugins.load("envs", env_plugin)
-    base: EnvBase = make(
-        env_id, num_envs=num_envs, seed=seed, fluents=multibolt.fluent_factory(), device=device, **options
-    )
-    return TransformedEnv(base, BoltTransform(multibolt))
+    if not isinstance(bolts, Bolt | MultiBolt):
+        bolts = list(bolts)
+    if not bolts:
+        return make(env_id, num_envs=num_envs, seed=seed, fluents=None, device=device, **options)
+    multibolt = as_multibolt(bolts)
+    fluents = multibolt.fluent_factory()
+    transforms: list[Transform] = [BoltTransform(multibolt)]
+    if count_possible:
+        fluents = PresenceFluents.of(fluents, multibolt.bolts)
+        transforms.insert(0, SplitPresence(len(multibolt)))
+    base = make(env_id, num_envs=num_envs, seed=seed, fluents=fluents, device=device, **options)
+    return TransformedEnv(base, Compose(*transforms) if len(transforms) > 1 else transforms[0])

@@ -8,7 +8,7 @@ import json
 from rbplatform.cli.domain import add_domain_arguments, chosen_vocabulary
 from rbplatform.cli.translate import load_translator
 from rbplatform.errors import RbpError
-from rbplatform.evaluation import evaluate, load_dataset
+from rbplatform.translator_eval import evaluate_translator, load_dataset
 
 HELP = "evaluate a translator on a JSONL data set of {nl, ltl[, category]} (correct = same DFA language)"
 
@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     translator = load_translator(args.translator)
     examples = load_dataset(args.dataset)
     vocabulary = chosen_vocabulary(args)
-    report = evaluate(translator, examples, vocabulary, dataset=args.dataset)
+    report = evaluate_translator(translator, examples, vocabulary, dataset=args.dataset)
     if args.format == "json":
         print(json.dumps(report.as_dict(max_failures=args.max_failures), indent=2))
     else:

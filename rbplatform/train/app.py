@@ -74,7 +74,6 @@ def _parallel_jobs() -> int:
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Train (or resume) one run as ``cfg`` says; returns the final evaluation's metrics."""
     from rbplatform.train.artifacts import log_bolts, log_config, log_learning_curve
-    from rbplatform.train.evaluate import evaluate_and_log
     from rbplatform.train.ppo import train, update_threads
 
     if cfg.get("resume"):
@@ -118,7 +117,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         else:
             log_learning_curve(tracker, result.history, setup.bolt_names, output_dir)
             tracker.log_artifact(result.checkpoint, "checkpoints")
-            evaluation = evaluate_and_log(data, result, tracker, output_dir)
+            evaluation = _evaluate_and_log(data, result, tracker, output_dir)
         status = "FINISHED"
     except KeyboardInterrupt:
         status = "KILLED"
@@ -133,6 +132,29 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         f" (run {tracker.run_id})"
     )
     return evaluation
+
+
+def _evaluate_and_log(cfg: dict[str, Any], result, tracker: Tracker, output_dir: Path) -> dict[str, float]:
+    """The end-of-training evaluation: ``eval/*`` metrics at the run's last step, and its GIF."""
+    from rbplatform.train.artifacts import log_evaluation
+    from rbplatform.train.policy_eval import evaluate_policy
+    from rbplatform.train.recording import save_gif
+
+    ev_cfg = cfg["eval"]
+    if not ev_cfg["episodes"]:
+        return {}
+    seed = int(cfg["seed"]) + 1_000_003
+    ev = evaluate_policy(
+        cfg, result.agent, result.setup, ev_cfg["episodes"], ev_cfg["greedy"], seed, ev_cfg["gif_episodes"]
+    )
+    if ev_cfg["gif_episodes"] and not ev.frames:
+        plugin = cfg["env"]["plugin"]
+        print(f"rbp-train: the {plugin!r} environment cannot draw itself (no render_frames hook): no GIF")
+    gif = save_gif(ev.frames, Path(output_dir) / "eval.gif")
+    metrics = ev.metrics()
+    log_evaluation(tracker, metrics, result.frames, gif)
+    print(ev.report())
+    return metrics
 
 
 @hydra.main(version_base=None, config_path=CONF_DIR, config_name="config")

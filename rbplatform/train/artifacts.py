@@ -1,4 +1,5 @@
-"""Run artifacts: the resolved config, each bolt's translation and DFA (SVG), the learning curve (PNG)."""
+"""What a run records besides its per-batch metrics: the resolved config, each bolt's translation and DFA
+(SVG), the learning curve (PNG), and evaluations (metrics at the run's last step, the GIF)."""
 
 from __future__ import annotations
 
@@ -9,8 +10,8 @@ from typing import Any
 
 import yaml
 
+from rbplatform.bolts import Bolt
 from rbplatform.logic.render import RenderError, render_graphviz, to_dot
-from rbplatform.train.bolt_setup import BoltSpec
 from rbplatform.train.tracking import Tracker
 
 
@@ -18,33 +19,51 @@ def log_config(tracker: Tracker, data: dict[str, Any]) -> None:
     tracker.log_text(yaml.safe_dump(data, sort_keys=False), "config.yaml")
 
 
-def log_bolts(tracker: Tracker, bolts: Sequence[BoltSpec]) -> None:
+def log_bolts(tracker: Tracker, bolts: Sequence[Bolt]) -> None:
     """Per bolt: ``bolts/<name>/translation.json`` (sentences, readings, chosen formulas, derivations,
     reward settings) and, per rule, its minimal DFA as ``rule<i>_dfa.dot`` and ``rule<i>_dfa.svg``."""
-    for b in bolts:
-        record: dict[str, Any] = {"name": b.name, "sentences": list(b.sentences), **b.options, "rules": []}
-        for i, rule in enumerate(b.bolt.rules):
+    for bolt in bolts:
+        how = bolt.reward_mode
+        record: dict[str, Any] = {
+            "name": bolt.name,
+            "sentences": list(bolt.sentences),
+            "reward_mode": how.mode,
+            "shaping_base": how.shaping_base,
+            "violation": how.violation,
+            "terminate_on_violation": how.terminate_on_violation,
+            "rules": [],
+        }
+        for i, rule in enumerate(bolt.rules):
             entry: dict[str, Any] = {
                 "formula": rule.formula,
                 "reward": rule.reward,
                 "dfa_states": rule.dfa.num_states,
                 "atoms": list(rule.dfa.atoms),
             }
-            if i < len(b.translations):
-                translation = b.translations[i]
-                entry["sentence"] = translation.text
-                entry["reading"] = b.readings[i]
-                entry["translation"] = translation.as_dict()
-                entry["derivation"] = list(translation.readings[b.readings[i]].derivation)
+            if rule.translation is not None:
+                entry["sentence"] = rule.sentence
+                entry["reading"] = rule.reading
+                entry["translation"] = rule.translation.as_dict()
+                entry["derivation"] = list(rule.translation.readings[rule.reading].derivation)
             record["rules"].append(entry)
-            title = f"{b.sentences[i]}  ⟶  {rule.formula}" if i < len(b.sentences) else rule.formula
+            title = f"{rule.sentence}  ⟶  {rule.formula}" if rule.sentence else rule.formula
             dot = to_dot(rule.dfa, title)
-            tracker.log_text(dot, f"bolts/{b.name}/rule{i}_dfa.dot")
+            tracker.log_text(dot, f"bolts/{bolt.name}/rule{i}_dfa.dot")
             try:
-                tracker.log_text(render_graphviz(dot).decode(), f"bolts/{b.name}/rule{i}_dfa.svg")
+                tracker.log_text(render_graphviz(dot).decode(), f"bolts/{bolt.name}/rule{i}_dfa.svg")
             except RenderError as exc:  # no graphviz: the DOT file is still there
                 print(f"rbp-train: {exc}; skipping the DFA's SVG")
-        tracker.log_dict(record, f"bolts/{b.name}/translation.json")
+        tracker.log_dict(record, f"bolts/{bolt.name}/translation.json")
+
+
+def log_evaluation(
+    tracker: Tracker, metrics: dict[str, float], step: int, gif: Path | None = None, folder: str | None = None
+) -> None:
+    """An evaluation's metrics at ``step`` (the run's frames) and its GIF, if one was recorded."""
+    tracker.log_metrics(metrics, step=step)
+    tracker.flush()
+    if gif is not None:
+        tracker.log_artifact(gif, folder)
 
 
 def plot_learning_curve(history: Sequence[dict[str, float]], bolt_names: Sequence[str], path: Path) -> Path:

@@ -30,7 +30,7 @@ from rbplatform.agents.base import unrolled, with_memory
 from rbplatform.train import checkpoint as ckpt
 from rbplatform.train.config import ConfigError
 from rbplatform.train.setup import Setup, build_agent, build_setup
-from rbplatform.train.stats import Episodes, EpisodeStats
+from rbplatform.train.stats import Episodes, EpisodeStats, episode_metrics
 from rbplatform.train.tracking import Tracker
 
 
@@ -46,37 +46,6 @@ class TrainResult:
     run_id: str | None = None
     setup: Setup | None = None
     agent: Any = None
-
-
-def batch_metrics(
-    episodes: Episodes, bolt_names: list[str], count_possible: bool = False
-) -> dict[str, float]:
-    """Episode metrics of one batch (empty when no episode ended in it).
-
-    With ``count_possible``, each bolt also reports ``_possible`` (the fraction of episodes whose level held
-    the objects it names) and ``_satisfaction_possible`` (satisfaction over those episodes only).
-    """
-    if not len(episodes):
-        return {}
-    metrics = {
-        "train/episode_return": episodes.env_return.mean().item(),
-        "train/episode_length": episodes.length.float().mean().item(),
-        "train/success_rate": episodes.success.float().mean().item(),
-    }
-    if bolt_names:
-        sat = episodes.bolt_satisfied.float()
-        metrics["train/bolt_satisfaction"] = (
-            episodes.bolt_satisfied.all(-1).float().mean().item()
-        )  # every bolt
-        metrics["train/bolt_reward"] = episodes.bolt_return.sum(-1).mean().item()
-        for i, name in enumerate(bolt_names):
-            metrics[f"train/bolt_{name}_satisfaction"] = sat[:, i].mean().item()
-            if count_possible:
-                possible = episodes.bolt_possible[:, i]
-                metrics[f"train/bolt_{name}_possible"] = possible.float().mean().item()
-                if possible.any():
-                    metrics[f"train/bolt_{name}_satisfaction_possible"] = sat[possible, i].mean().item()
-    return metrics
 
 
 def _agent_env(make_env: Callable[..., Any], memory: int, **kwargs: Any):
@@ -308,7 +277,7 @@ def train(
                 "train/lr": optimizer.param_groups[0]["lr"],
                 "train/entropy_coeff": float(loss_module.entropy_coeff),
                 **{f"train/{k}": torch.stack(v).mean().item() for k, v in terms.items()},
-                **batch_metrics(episodes, setup.bolt_names, setup.count_possible),
+                **episode_metrics(episodes, setup.bolt_names, "train/", count_possible=setup.count_possible),
             }
             tick = now
             history.append({"frames": frames, "episodes": episodes_seen, **metrics})

@@ -4,15 +4,18 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 import torch
-from torchrl.envs import Compose, EnvBase, TransformedEnv
+from torchrl.envs import EnvBase
 
 from rbplatform import plugins
 from rbplatform.agents import ActorCritic
-from rbplatform.train.bolt_setup import BoltSpec, build_bolts
-from rbplatform.train.presence import PresenceFluents, SplitPresence, objects_of
+from rbplatform.bolt_specs import DEFAULT_PLUGIN, BoltContext, build_bolts
+from rbplatform.bolts import Bolt
+from rbplatform.presence import checkable
+from rbplatform.transform import make_env
 
 
 @dataclass
@@ -20,7 +23,7 @@ class Setup:
     """What one training run is made of."""
 
     make_env: Callable[..., EnvBase]
-    bolts: list[BoltSpec]
+    bolts: list[Bolt]
     plugins_used: list[tuple[str, str]] = field(default_factory=list)
     count_possible: bool = False
 
@@ -31,43 +34,41 @@ class Setup:
 
 def build_setup(cfg: dict[str, Any]) -> Setup:
     """Translate and compile the bolts, and prepare a factory for the environments they restrain."""
-    from rbplatform.bolts import MultiBolt
-    from rbplatform.transform import BoltTransform
-
-    env_cfg = cfg["env"]
-    make_base = plugins.load("envs", env_cfg["plugin"])
+    env_cfg, bolt_cfg, translator_cfg = cfg["env"], cfg.get("bolt") or {}, cfg["translator"]
+    context = BoltContext(
+        fluents=cfg["fluents"]["plugin"],
+        gamma=float(cfg["algo"]["gamma"]),
+        make_translator=partial(
+            _translator, translator_cfg["plugin"], dict(translator_cfg.get("options") or {})
+        ),
+    )
+    bolts = build_bolts(bolt_cfg, context)
     used = [("envs", env_cfg["plugin"]), ("agents", cfg["agent"]["plugin"])]
-    bolts = build_bolts(cfg)
-    multibolt = MultiBolt([b.bolt for b in bolts]) if bolts else None
-    fluent_factory: Callable[[], Any] | None = None
-    count_possible = False
-    if multibolt is not None:
-        used += [("fluents", cfg["fluents"]["plugin"]), ("bolts", "formula")]
+    if bolts:
+        used.append(("fluents", context.fluents))
+        plugin = bolt_cfg.get("plugin") or DEFAULT_PLUGIN
+        used += sorted({("bolts", spec.get("plugin", plugin)) for spec in bolt_cfg["specs"]})
         if any(b.sentences for b in bolts):
-            used.append(("translators", cfg["translator"]["plugin"]))
-        fluent_factory = multibolt.fluent_factory()
-        if cfg["bolt"].get("count_possible", True):
-            vocabulary = plugins.load("fluents", cfg["fluents"]["plugin"]).vocabulary()
-            objects = tuple(objects_of(b.atoms, vocabulary) for b in bolts)
-            count_possible = any(objects)  # bolts over plain propositions are always possible
-            if count_possible:
-                fluent_factory = PresenceFluents(fluent_factory, objects)
+            used.append(("translators", translator_cfg["plugin"]))
+    count_possible = bool(bolt_cfg.get("count_possible", True)) and checkable(bolts)
 
-    def make_env(num_envs: int | None = None, seed: int | None = None) -> EnvBase:
-        env = make_base(
+    def make(num_envs: int | None = None, seed: int | None = None) -> EnvBase:
+        return make_env(
+            env_cfg["plugin"],
             env_cfg["id"],
+            bolts,
             num_envs=num_envs or env_cfg["num_envs"],
             seed=cfg["seed"] if seed is None else seed,
-            fluents=fluent_factory,
             device=cfg.get("device", "cpu"),
+            count_possible=count_possible,
             **(env_cfg.get("options") or {}),
         )
-        if multibolt is None:
-            return env
-        transforms = [SplitPresence(len(bolts))] if count_possible else []
-        return TransformedEnv(env, Compose(*transforms, BoltTransform(multibolt)))
 
-    return Setup(make_env=make_env, bolts=bolts, plugins_used=used, count_possible=count_possible)
+    return Setup(make_env=make, bolts=bolts, plugins_used=used, count_possible=count_possible)
+
+
+def _translator(name: str, options: dict[str, Any]):
+    return plugins.load("translators", name)(**options)
 
 
 def build_agent(cfg: dict[str, Any], env: EnvBase) -> ActorCritic:

@@ -6,6 +6,7 @@ import pytest
 import torch
 
 from rbplatform import bolt_tables
+from rbplatform.bolt_tables import BoltTables
 from rbplatform.bolts import Bolt, MultiBolt
 
 GROUP = [
@@ -22,7 +23,7 @@ def test_joint_step_equals_the_tabulated_bolt_steps(stop, dtype, n_bolts) -> Non
     group = list(GROUP[:n_bolts])
     if stop:
         group[-1] = Bolt([("!c U b", 2.0)], violation=-1.0, terminate_on_violation=True, name="stopper")
-    tables = MultiBolt(group).tables()
+    tables = BoltTables(MultiBolt(group))
     assert tables._joint is not None and tables._product is not None
     gen = torch.Generator().manual_seed(1)
     batch = (4, 5)
@@ -45,7 +46,7 @@ def test_joint_step_equals_the_tabulated_bolt_steps(stop, dtype, n_bolts) -> Non
 
 def test_a_joint_table_over_the_memory_cap_is_not_built(monkeypatch) -> None:
     monkeypatch.setattr(bolt_tables, "JOINT_MAX_BYTES", 1000)
-    tables = MultiBolt(GROUP).tables()
+    tables = BoltTables(MultiBolt(GROUP))
     assert tables._joint is None and tables._product is not None
     state = tables.initial.expand(2, 3).clone()
     out = tables.step(state, torch.ones(2, len(tables.multibolt.atoms), dtype=torch.bool))

@@ -7,7 +7,8 @@ import pickle
 import pytest
 import torch
 
-from rbplatform.bolts import Bolt, BoltError, MultiBolt, run_trace
+from rbplatform.bolt_tables import BoltTables, run_trace
+from rbplatform.bolts import Bolt, BoltError, MultiBolt
 from rbplatform.logic import DFA, pack_valuations
 
 FORMULAS = {
@@ -98,7 +99,7 @@ def test_the_three_stepping_paths_agree_on_a_batch(stop) -> None:
         group[1] = Bolt(
             [(FORMULAS["until"], 2.0)], violation=-1.0, terminate_on_violation=True, name="second"
         )
-    tables = MultiBolt(group).tables()
+    tables = BoltTables(MultiBolt(group))
     assert tables._product is not None
     gen = torch.Generator().manual_seed(0)
     batch = (4, 5)
@@ -122,7 +123,7 @@ def test_the_three_stepping_paths_agree_on_a_batch(stop) -> None:
 
 def test_onehot_concatenates_the_bolts_one_hots() -> None:
     multi = MultiBolt(bolts())
-    tables = multi.tables()
+    tables = BoltTables(multi)
     state = torch.tensor([[4, 1, 2]])
     onehot = tables.onehot(state)[0]
     sizes = multi.radices

@@ -8,9 +8,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rbplatform.bolt_tables import potential
-from rbplatform.bolts import MODES, Bolt, BoltError, Rule, RuleAutomaton, run_trace
+from rbplatform.bolt_tables import run_trace
+from rbplatform.bolts import Bolt, BoltError, Rule
 from rbplatform.logic import DFA
+from rbplatform.reward_modes import MODES, RuleAutomaton, potential
 
 # F a: 0 --a--> 1 (accepting sink)
 EVENTUALLY_A = DFA.from_table(["a"], [[0, 1], [1, 1]], accepting=[1])
@@ -93,10 +94,10 @@ def test_shaping_adds_the_potential_difference_and_zeroes_it_at_termination() ->
 
 
 def test_potential_matches_its_definition() -> None:
-    dist = RuleAutomaton.of(Rule.make(("F(a & X b)", 1.0)), "terminal", "test").distance()
+    dist = RuleAutomaton.of(Rule.make(("F(a & X b)", 1.0)).dfa, "terminal", "test").distance()
     assert sorted(dist.tolist()) == [0.0, 1.0, 2.0]
     assert sorted(potential(dist, 3.0).tolist()) == [1.0, 2.0, 3.0]  # Φ = 3 (1 - d/3)
-    always = RuleAutomaton.of(Rule.make(("G a", 1.0)), "terminal", "test").distance()
+    always = RuleAutomaton.of(Rule.make(("G a", 1.0)).dfa, "terminal", "test").distance()
     assert sorted(always.tolist()) == [0.0, math.inf]
     assert sorted(potential(always, 1.0).tolist()) == [0.0, 1.0]  # dead: 0
 

@@ -18,8 +18,8 @@ from mlflow.tracking import MlflowClient
 from rbplatform.errors import RbpError
 from rbplatform.logic import parse
 from rbplatform.train.app import run
-from rbplatform.train.evaluate import evaluate_checkpoint
-from rbplatform.train.evaluate import main as evaluate_main
+from rbplatform.train.eval_app import main as evaluate_main
+from rbplatform.train.policy_eval import evaluate_checkpoint
 
 RBP_TRAIN = str(Path(sys.executable).with_name("rbp-train"))
 ENV = {**os.environ, "MPLBACKEND": "Agg"}
@@ -202,16 +202,17 @@ def test_bolt_satisfaction_rises_well_above_the_vanilla_agents(make_cfg, tmp_pat
 def test_evaluation_observes_bolts_the_policy_was_not_trained_with(make_cfg, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     _train_eval(make_cfg, tmp_path, "bolt.reward=1.0", "eval.episodes=0")
-    alone = evaluate_checkpoint(tmp_path, 32, greedy=False, seed=5)[1]
+    alone = evaluate_checkpoint(tmp_path, 32, greedy=False, seed=5)
     again = {"name": "again", "formula": "F(at_blue & X at_green)"}  # the trained bolt, observed
     never = {"name": "never", "formula": "G !at_green"}  # every corridor walk crosses green
-    observed = evaluate_checkpoint(tmp_path, 32, greedy=False, seed=5, observe=[again, never])[1]
+    observed = evaluate_checkpoint(tmp_path, 32, greedy=False, seed=5, observe=[again, never])
     m, m_alone = observed.metrics(), alone.metrics()
     assert observed.bolt_names == ["back", "again", "never"] and observed.observed == 2
     # observing pays nothing and ends nothing, and the policy reads only its own automaton:
     # the same episodes, and the observed copy of the trained bolt is satisfied exactly when it is
-    assert (observed.success == alone.success).all() and (observed.length == alone.length).all()
-    assert (observed.bolt_satisfied[:, 1] == observed.bolt_satisfied[:, 0]).all()
+    seen, played = observed.episodes, alone.episodes
+    assert (seen.success == played.success).all() and (seen.length == played.length).all()
+    assert (seen.bolt_satisfied[:, 1] == seen.bolt_satisfied[:, 0]).all()
     assert m["eval/bolt_back_satisfaction"] == m_alone["eval/bolt_back_satisfaction"] >= 0.9
     assert m["eval/bolt_satisfaction"] == m_alone["eval/bolt_satisfaction"]  # over its own bolts only
     assert m["eval/bolt_never_satisfaction"] == 0.0

@@ -7,9 +7,9 @@ import pytest
 from rbp_babyai import dataset
 from rbplatform import plugins
 from rbplatform.cli import main
-from rbplatform.evaluation import Example, evaluate, load_dataset
 from rbplatform.logic import parse
 from rbplatform.translate import Reading, Translation
+from rbplatform.translator_eval import Example, evaluate_translator, load_dataset
 
 SEEDS = 10
 
@@ -55,7 +55,7 @@ def test_cfg_is_right_on_every_level(missions, capsys):
 
 def test_cfg_with_the_babyai_fluents_vocabulary(missions):
     vocab = plugins.load("fluents", "babyai").vocabulary()
-    report = evaluate(plugins.load("translators", "cfg")(), load_dataset(missions), vocab)
+    report = evaluate_translator(plugins.load("translators", "cfg")(), load_dataset(missions), vocab)
     assert report.accuracy == 1.0
 
 
@@ -74,7 +74,7 @@ class BagOfGoals:
 
 def test_the_harness_catches_a_naive_reading(missions):
     examples = load_dataset(missions)
-    report = evaluate(BagOfGoals(), examples)
+    report = evaluate_translator(BagOfGoals(), examples)
     for outcome in report.outcomes:
         nl = outcome.example.nl
         naive_is_right = not any(w in nl for w in (", then ", " after you ", "put "))
@@ -90,7 +90,7 @@ def test_the_harness_catches_a_naive_reading(missions):
 
 
 def test_harness_on_a_hand_made_example():
-    report = evaluate(
+    report = evaluate_translator(
         BagOfGoals(), [Example("open the red door, then go to a ball", "F (opened_red_door & F at_ball)")]
     )
     (failure,) = report.failures
@@ -106,7 +106,7 @@ def test_cfg_on_random_sentences_of_bosslevels_generator():
     import gymnasium as gym
 
     from rbp_babyai.semantics import instr_to_formula
-    from rbplatform.evaluation import compare
+    from rbplatform.translator_eval import compare
 
     cfg = plugins.load("translators", "cfg")()
     vocab = plugins.load("fluents", "babyai").vocabulary()

@@ -4,8 +4,8 @@ import json
 from pathlib import Path
 
 from rbplatform.cli import main
-from rbplatform.evaluation import load_dataset
 from rbplatform.logic import parse
+from rbplatform.translator_eval import load_dataset
 
 BOLTS = Path(__file__).parents[2] / "data" / "eval" / "bolt_sentences.jsonl"
 

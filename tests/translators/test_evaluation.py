@@ -5,16 +5,16 @@ import re
 
 import pytest
 
-from rbplatform.evaluation import (
+from rbplatform.logic import DFA, distinguishing_trace, parse
+from rbplatform.translate import Reading, Translation, TranslationError
+from rbplatform.translator_eval import (
     DatasetError,
     Example,
     compare,
     dataset_vocabulary,
-    evaluate,
+    evaluate_translator,
     load_dataset,
 )
-from rbplatform.logic import DFA, distinguishing_trace, parse
-from rbplatform.translate import Reading, Translation, TranslationError
 
 
 class Table:
@@ -129,7 +129,7 @@ def test_report():
             "both": ["F (b & F a) | F (a & F b)"],
         }
     )
-    report = evaluate(table, examples, dataset="demo")
+    report = evaluate_translator(table, examples, dataset="demo")
     assert (report.total, report.correct, report.accuracy) == (4, 2, 0.5)
     assert report.categories() == {
         "conj": {"total": 3, "correct": 1, "accuracy": 1 / 3},

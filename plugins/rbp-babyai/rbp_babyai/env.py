@@ -28,9 +28,10 @@ from torchrl.data import Binary, Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from rbp_babyai.blocks import Arrays, Block, RemoteBlock
-from rbp_babyai.mission import MAX_MISSION_TOKENS, VOCAB_SIZE
+from rbp_babyai.mission import MAX_MISSION_TOKENS, VOCAB_SIZE, detokenize
 from rbplatform.errors import RbpError
 from rbplatform.fluents import FluentExtractor
+from rbplatform.keys import FLUENTS, IMAGE, MISSION, SUCCESS
 
 NUM_ACTIONS = 7  # minigrid.core.actions.Actions: left right forward pickup drop toggle done
 
@@ -103,16 +104,16 @@ class BabyAIEnv(EnvBase):
 
         b = self.batch_size
         obs = {
-            "image": Bounded(0, 255, shape=(*b, *view), dtype=torch.uint8, device=device),
+            IMAGE: Bounded(0, 255, shape=(*b, *view), dtype=torch.uint8, device=device),
             "direction": Categorical(4, shape=b, dtype=torch.int64, device=device),
-            "mission": Bounded(
+            MISSION: Bounded(
                 0, VOCAB_SIZE - 1, shape=(*b, max_mission_tokens), dtype=torch.int64, device=device
             ),
-            "success": Categorical(2, shape=(*b, 1), dtype=torch.bool, device=device),
+            SUCCESS: Categorical(2, shape=(*b, 1), dtype=torch.bool, device=device),
         }
         if self.atoms:
             k = len(self.atoms)
-            obs["fluents"] = Binary(n=k, shape=(*b, k), dtype=torch.bool, device=device)
+            obs[FLUENTS] = Binary(n=k, shape=(*b, k), dtype=torch.bool, device=device)
         self.observation_spec = Composite(obs, shape=b)
         self.action_spec = Categorical(NUM_ACTIONS, shape=b, dtype=torch.int64, device=device)
         self.reward_spec = Unbounded(shape=(*b, 1), dtype=torch.float32, device=device)
@@ -164,7 +165,7 @@ class BabyAIEnv(EnvBase):
         term_t = torch.from_numpy(arrays.terminated.copy())
         trunc_t = torch.from_numpy(arrays.truncated.copy())
         # success: the level's own signal; BabyAI and MiniGrid only reward an achieved mission
-        out["success"] = term_t & (out["reward"] > 0)
+        out[SUCCESS] = term_t & (out["reward"] > 0)
         out["terminated"], out["truncated"], out["done"] = term_t, trunc_t, term_t | trunc_t
         return self._tensordict(out)
 
@@ -187,13 +188,13 @@ class BabyAIEnv(EnvBase):
     def _observation(self) -> dict[str, torch.Tensor]:
         arrays = self._arrays
         out = {
-            "image": torch.from_numpy(arrays.image.copy()),
+            IMAGE: torch.from_numpy(arrays.image.copy()),
             "direction": torch.from_numpy(arrays.direction.copy()),
-            "mission": torch.from_numpy(arrays.mission.copy()),
-            "success": torch.zeros((*self.batch_size, 1), dtype=torch.bool),
+            MISSION: torch.from_numpy(arrays.mission.copy()),
+            SUCCESS: torch.zeros((*self.batch_size, 1), dtype=torch.bool),
         }
         if self.atoms:
-            out["fluents"] = torch.from_numpy(arrays.fluents.copy())
+            out[FLUENTS] = torch.from_numpy(arrays.fluents.copy())
         return out
 
     def _tensordict(self, out: dict[str, torch.Tensor]) -> TensorDictBase:
@@ -204,6 +205,26 @@ class BabyAIEnv(EnvBase):
     def missions(self) -> list[str]:
         """The current mission text of every sub-environment."""
         return list(self._missions)
+
+    # -- the optional hooks of the environment contract (evaluation GIFs) ----------------------------
+    def render_frames(self, tensordict: TensorDictBase) -> np.ndarray:
+        """uint8 ``[B, H, W, 3]``: each row's 7×7 view drawn as minigrid draws it (the agent at the bottom
+        centre, facing up)."""
+        return np.stack([view_frame(image) for image in tensordict.get(IMAGE).numpy(force=True)])
+
+    def describe_missions(self, tensordict: TensorDictBase) -> list[str]:
+        """Each row's mission in words, from its token ids."""
+        missions = tensordict.get(MISSION)
+        return [detokenize(row) for row in missions.reshape(-1, missions.shape[-1]).tolist()]
+
+
+def view_frame(image: np.ndarray, tile: int = 24) -> np.ndarray:
+    """An agent's view (minigrid's encoded ``[7, 7, 3]`` image) rendered as an RGB picture."""
+    from minigrid.core.grid import Grid
+
+    grid, vis = Grid.decode(image.astype(np.uint8))
+    w = image.shape[0]
+    return grid.render(tile, agent_pos=(w // 2, w - 1), agent_dir=3, highlight_mask=vis)
 
 
 def make(

@@ -23,6 +23,7 @@ array([False,  True])
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -118,6 +119,27 @@ def _adjacent(pos: tuple[int, int], cells: frozenset | set) -> bool:
     return (x + 1, y) in cells or (x - 1, y) in cells or (x, y + 1) in cells or (x, y - 1) in cells
 
 
+@dataclass(frozen=True)
+class LevelHolds:
+    """Whether a level just reset holds an object matching each description, on the grid or in the agent's
+    hands (type and colour; a location is not checked: it is relative to where the agent stands)."""
+
+    objects: tuple[ObjectDescription, ...]
+
+    def __call__(self, env: Any) -> bool:
+        u = env.unwrapped
+        here = [o for o in u.grid.grid if o is not None and o.type in OBJ_TYPES]
+        if u.carrying is not None:
+            here.append(u.carrying)
+        return all(
+            any(
+                (d.type == "object" or o.type == d.type) and (d.color is None or o.color == d.color)
+                for o in here
+            )
+            for d in self.objects
+        )
+
+
 class BabyAIFluents:
     """Fluent extractor for BabyAI and MiniGrid levels; the class is the ``rbplatform.fluents`` factory.
 
@@ -149,6 +171,16 @@ class BabyAIFluents:
     def vocabulary(cls) -> ObjectVocabulary:
         """The BabyAI domain (colours, types, locations and atom templates)."""
         return VOCABULARY
+
+    @classmethod
+    def can_satisfy(cls, atoms: Sequence[str]) -> LevelHolds | None:
+        """A check that a reset level holds the objects ``atoms`` name (a bolt over them is possible there).
+
+        >>> [d.token for d in BabyAIFluents.can_satisfy(["at_box", "opened_box", "at_red_ball"]).objects]
+        ['box', 'red_ball']
+        """
+        objects = list(dict.fromkeys(d for a in atoms for d in parse_atom(a).objects))
+        return LevelHolds(tuple(objects)) if objects else None
 
     def __repr__(self) -> str:
         return f"BabyAIFluents({list(self.atoms)!r})"

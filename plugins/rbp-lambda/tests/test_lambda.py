@@ -234,12 +234,12 @@ def test_derivation_shows_lexicon_beta_steps_and_grounding(lam):
 
 def test_every_babyai_level_translates_with_the_verifiers_meaning(lam):
     from rbp_babyai.dataset import babyai_levels, build
-    from rbplatform.evaluation import Example, evaluate
+    from rbplatform.translator_eval import Example, evaluate_translator
 
     levels = babyai_levels()
     rows = build(levels, seeds=3)
     examples = [Example(r["nl"], r["ltl"], r["category"], i + 1) for i, r in enumerate(rows)]
     for vocabulary in (VOCABULARY, None):  # the BabyAI fluents, and the gold atoms named by their words
-        report = evaluate(lam, examples, vocabulary)
+        report = evaluate_translator(lam, examples, vocabulary)
         assert report.accuracy == 1.0, report.render()
     assert {ex.category for ex in examples} == set(levels)

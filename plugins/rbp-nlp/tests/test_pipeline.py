@@ -6,8 +6,8 @@ import time
 
 import pytest
 
-from rbplatform.evaluation import compare
 from rbplatform.translate import TranslationError
+from rbplatform.translator_eval import compare
 
 
 def assert_means(translator, vocabulary, sentence: str, expected: str) -> None:

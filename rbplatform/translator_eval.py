@@ -6,9 +6,12 @@ language-equivalent on non-empty traces, over the union of both formulas' atoms 
 mentions an extra fluent is wrong unless the fluent makes no difference). For every wrong translation the
 report gives the shortest trace on which the two disagree.
 
->>> report = evaluate(translator, load_dataset("data/eval/bolt_sentences.jsonl"))   # doctest: +SKIP
->>> report.accuracy                                                                  # doctest: +SKIP
-1.0
+>>> from rbplatform import plugins
+>>> cfg = plugins.load("translators", "cfg")()   # the Baby Language grammar (plugin rbp-cfg)
+>>> examples = [Example("go to a box", "F at_box"), Example("pick up a key", "F at_key")]
+>>> report = evaluate_translator(cfg, examples, plugins.load("fluents", "babyai").vocabulary())
+>>> report.correct, report.total, report.failures[0].formula, report.failures[0].trace
+(1, 2, 'F picked_up_key', [['at_key']])
 """
 
 from __future__ import annotations
@@ -258,7 +261,7 @@ class Report:
         return "\n".join(lines)
 
 
-def evaluate(
+def evaluate_translator(
     translator: Translator,
     examples: Sequence[Example],
     vocabulary: Vocabulary | None = None,
