@@ -33,17 +33,14 @@ from pathlib import Path
 import torch
 
 torch.set_num_threads(1)
-CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
 
 def compose(overrides: list[str]) -> dict:
-    from hydra import compose as hydra_compose
-    from hydra import initialize_config_dir
-
+    """The resolved config ``rbp-train`` composes for ``overrides``."""
+    from rbplatform.train import configs
     from rbplatform.train.config import resolve
 
-    with initialize_config_dir(CONF, version_base=None):
-        return resolve(hydra_compose("config", overrides=overrides))
+    return resolve(configs.compose(overrides))
 
 
 # -- ours ---------------------------------------------------------------------------------------------

@@ -219,14 +219,10 @@ def bench(name: str, specs, rounds: int, batches: int) -> dict:
 
 def training_config(experiment: str) -> dict:
     """The resolved training config of ``experiment`` (``conf/experiment/``), as ``rbp-train`` composes it."""
-    from hydra import compose, initialize_config_dir
-
-    from rbplatform.train.app import CONF_DIR
     from rbplatform.train.config import resolve
+    from rbplatform.train.configs import compose
 
-    with initialize_config_dir(CONF_DIR, version_base=None):
-        cfg = compose("config", overrides=[f"experiment={experiment}", "logger.tracking_uri=sqlite://"])
-    return resolve(cfg)
+    return resolve(compose([f"experiment={experiment}", "logger.tracking_uri=sqlite://"]))
 
 
 def bench_policy(rounds: int, batches: int) -> dict:

@@ -1,8 +1,10 @@
 """Entry-point plugin registry.
 
-Translators, fluent extractors, bolts, environments and agents are found through package metadata
-(``importlib.metadata`` entry points), the way MLflow finds its plugins: built-ins register exactly like a
-third-party distribution would, and one plugin that fails to import never hides the others.
+Translators, fluent extractors, bolts, environments, agents and packages of Hydra configs are found through
+package metadata (``importlib.metadata`` entry points), the way MLflow finds its plugins: built-ins register
+exactly like a third-party distribution would, and one plugin that fails to import never hides the others.
+A ``configs`` entry point names a package (``rbp_example.conf``), which loading imports; what ``rbp-train``
+does with it is in :mod:`rbplatform.train.configs`.
 
 >>> from rbplatform import plugins
 >>> [p.name for p in plugins.available("envs")]          # doctest: +SKIP
@@ -21,7 +23,7 @@ from typing import Any
 from rbplatform.errors import RbpError
 
 PREFIX = "rbplatform."
-GROUPS: tuple[str, ...] = ("translators", "fluents", "bolts", "envs", "agents")
+GROUPS: tuple[str, ...] = ("translators", "fluents", "bolts", "envs", "agents", "configs")
 
 
 class PluginError(RbpError):

@@ -5,7 +5,9 @@
     rbp-train experiment=open_box seed=1,2,3 bolt.reward_mode=terminal,shaping -m
     rbp-train resume=outputs/2026-01-01/12-00-00       # continue a killed run in the same MLflow run
 
-The config tree is ``conf/`` (``RBP_CONF_DIR`` points elsewhere); ``--cfg job`` prints the composed config.
+The configs are the package ``rbplatform.conf`` (``conf/`` in a checkout) followed by every installed config
+package (the ``rbplatform.configs`` entry points, :mod:`rbplatform.train.configs`); Hydra's own
+``--config-dir DIR`` and ``hydra.searchpath=[...]`` add more. ``--cfg job`` prints the composed config.
 """
 
 from __future__ import annotations
@@ -24,10 +26,9 @@ from omegaconf import DictConfig
 
 from rbplatform.errors import RbpError
 from rbplatform.train import checkpoint as ckpt
+from rbplatform.train import configs
 from rbplatform.train.config import flatten, resolve
 from rbplatform.train.tracking import SWEEP_TAG, Tracker, plugin_tags, start_tags, sweep_parent
-
-CONF_DIR = os.environ.get("RBP_CONF_DIR") or str(Path(__file__).resolve().parents[2] / "conf")
 
 
 def _terminate(signum: int, _frame: Any) -> None:
@@ -157,7 +158,7 @@ def _evaluate_and_log(cfg: dict[str, Any], result, tracker: Tracker, output_dir:
     return metrics
 
 
-@hydra.main(version_base=None, config_path=CONF_DIR, config_name="config")
+@hydra.main(version_base=None, config_path=configs.CORE_SEARCH_PATH, config_name=configs.PRIMARY_CONFIG)
 def _hydra_main(cfg: DictConfig) -> float | None:
     try:
         evaluation = run(cfg)
@@ -170,6 +171,11 @@ def _hydra_main(cfg: DictConfig) -> float | None:
 def main() -> None:
     """Console entry point of ``rbp-train``."""
     signal.signal(signal.SIGTERM, _terminate)
+    try:
+        configs.register_search_path()  # the installed config packages join Hydra's search path
+    except RbpError as exc:
+        print(f"rbp-train: error: {exc}", file=sys.stderr)
+        sys.exit(2)
     _hydra_main()
 
 

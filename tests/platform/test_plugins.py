@@ -29,6 +29,8 @@ BROKEN = {
         missing = "rbp_no_such_module:make"
         [project.entry-points."rbplatform.fluents"]
         corridor = "rbp_broken_fixture:Exploding"
+        [project.entry-points."rbplatform.configs"]
+        missing_conf = "rbp_no_such_module.conf"
     """,
     "rbp_broken_fixture/__init__.py": 'raise RuntimeError("this plugin is broken on purpose")\n',
 }
@@ -87,6 +89,8 @@ def test_json_lists_builtin_and_example_plugins_ok() -> None:
     assert by_key[("rbplatform.envs", "corridor")]["distribution"] == "rbp-example"
     assert by_key[("rbplatform.translators", "sequence")]["status"] == "ok"
     assert by_key[("rbplatform.fluents", "corridor")]["status"] == "ok"
+    assert by_key[("rbplatform.configs", "example")]["distribution"] == "rbp-example"
+    assert by_key[("rbplatform.configs", "example")]["status"] == "ok"
     broken = [r for r in rows if r["status"] != "ok"]
     assert broken == [], broken
 
@@ -100,6 +104,8 @@ def test_broken_plugin_is_listed_as_broken_and_others_still_load(broken_site: Pa
     assert exploding["version"] == "9.9.9"
     missing = rows[("rbplatform.envs", "missing", "rbp-broken-fixture")]
     assert missing["status"].startswith("broken: ModuleNotFoundError")
+    missing_conf = rows[("rbplatform.configs", "missing_conf", "rbp-broken-fixture")]
+    assert missing_conf["status"] == "broken: ModuleNotFoundError: No module named 'rbp_no_such_module'"
     assert rows[("rbplatform.envs", "corridor", "rbp-example")]["status"] == "ok"
 
 

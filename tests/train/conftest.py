@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import pytest
-from hydra import compose, initialize_config_dir
 
-from rbplatform.train.app import CONF_DIR
+from rbplatform.train.configs import compose
 
 
 @pytest.fixture
@@ -19,7 +18,6 @@ def make_cfg(store):
     """``make_cfg(*overrides)``: the composed config, logging to the temporary store."""
 
     def make(*overrides: str):
-        with initialize_config_dir(CONF_DIR, version_base=None):
-            return compose("config", overrides=[f"logger.tracking_uri={store}", *overrides])
+        return compose([f"logger.tracking_uri={store}", *overrides])
 
     return make

@@ -3,15 +3,14 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import pytest
 import torch
 from tensordict import TensorDict
 
 from rbplatform.agents.base import SharedForward
-from rbplatform.train.app import CONF_DIR
 from rbplatform.train.config import flatten
+from rbplatform.train.configs import group_options
 from rbplatform.train.stats import EpisodeStats, wilson_interval
 
 
@@ -391,7 +390,7 @@ def test_update_threads_share_the_cores_and_refuse_nonsense(monkeypatch):
     assert torch.get_num_threads() == before
 
 
-PRESETS = sorted(p.stem for p in (Path(CONF_DIR) / "experiment").glob("*.yaml"))
+PRESETS = group_options("experiment")  # rbplatform's presets and the installed config packages'
 
 
 @pytest.mark.parametrize("preset", PRESETS)

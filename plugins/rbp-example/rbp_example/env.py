@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import torch
@@ -79,7 +80,7 @@ class CorridorEnv(EnvBase):
                 corridor.position = 0
                 self.steps[i] = 0
             rows.append(self.extractors[i].reset(corridor) if self.extractors and mask[i] else None)
-        if self.extractors:  # rows not reset keep their last fluents; the transform ignores them
+        if self.extractors:  # zeros for the rows not reset: torchrl's reset() keeps their previous values
             k = len(self.extractors[0].atoms)
             rows = [r if r is not None else np.zeros(k, dtype=bool) for r in rows]
         obs = self._observation(rows)
@@ -128,8 +129,16 @@ def make(
     device: str = "cpu",
     length: int = 8,
     max_steps: int = 32,
+    **unknown: Any,
 ) -> CorridorEnv:
-    """A corridor of ``length`` coloured cells (``env_id`` is ``corridor`` or ``corridor-<length>``)."""
+    """A corridor of ``length`` coloured cells (``env_id`` is ``corridor`` or ``corridor-<length>``).
+
+    A mistake is an ``RbpError`` that says what to write instead (the ``rbp`` CLI prints it, no traceback).
+    """
+    if unknown:
+        raise RbpError(
+            f"unknown option(s) for the corridor: {', '.join(sorted(unknown))} (known: length, max_steps)"
+        )
     if env_id.startswith("corridor-"):
         try:
             length = int(env_id.removeprefix("corridor-"))
@@ -141,6 +150,9 @@ def make(
         raise RbpError(
             f"unknown environment {env_id!r} for the corridor plugin (use corridor or corridor-<n>)"
         )
+    for name, value, least in (("length", length, 2), ("max_steps", max_steps, 1), ("num_envs", num_envs, 1)):
+        if value < least:
+            raise RbpError(f"the corridor's {name} must be at least {least}, got {value}")
     env = CorridorEnv(length=length, num_envs=num_envs, max_steps=max_steps, fluents=fluents, device=device)
     if seed is not None:
         env.set_seed(seed)

@@ -22,12 +22,16 @@ class SequenceTranslator:
             if re.fullmatch(r",?\s+then\s+", clause):
                 offset += len(clause)
                 continue
-            phrase = VERBS.sub("", clause.strip()).strip(" .").lower()
+            words = VERBS.sub("", clause.strip()).strip(" .")  # as written: the error points at them
+            if not words:
+                end = offset + len(clause.rstrip())
+                raise TranslationError("expected a place to visit", text, (end, end))
+            phrase = words.lower()
             found = [a for a, names in vocabulary.propositions.items() if phrase in names or phrase == a]
             if len(found) != 1:
-                start = offset + clause.find(phrase) if phrase else offset
+                start = offset + clause.find(words)
                 why = "names nothing in the domain" if not found else f"is ambiguous: {', '.join(found)}"
-                raise TranslationError(f"{phrase!r} {why}", text, (start, start + max(len(phrase), 1)))
+                raise TranslationError(f"{words!r} {why}", text, (start, start + len(words)))
             atoms.append(found[0])
             offset += len(clause)
         formula = atoms[-1]

@@ -33,13 +33,17 @@ def test_env_specs_and_episode() -> None:
     assert out["fluents"][:, 1].tolist() == [True, True, False]
 
 
-def test_partial_reset_only_resets_masked_envs() -> None:
+def test_partial_reset_restarts_only_the_masked_corridors() -> None:
     env = plugins.load("envs", "corridor")("corridor-4", num_envs=2)
     td = env.reset()
-    td["action"] = torch.tensor([1, 1])
-    env.step(td)
-    out = env.reset(env.reset().update({"_reset": torch.tensor([[True], [False]])}))
-    assert out["position"].tolist() == [0, 0]
+    for _ in range(2):
+        td["action"] = torch.tensor([1, 1])
+        td = env.step(td)["next"]
+    td = env.reset(td.set("_reset", torch.tensor([[True], [False]])))
+    assert td["position"].tolist() == [0, 2]
+    td["action"] = torch.tensor([1, 1])  # the kept corridor goes on from cell 2: it reaches the end
+    out = env.step(td)["next"]
+    assert out["position"].tolist() == [1, 3] and out["done"].squeeze(-1).tolist() == [False, True]
 
 
 def test_unknown_fluent_suggests_the_nearest() -> None:
