@@ -3,3 +3,5 @@ plugin: mlp
 options:
   hidden: 64
   layers: 2
+  in_keys: null     # the observation keys to read (null: every observation; see docs/training.md)
+  as_float: []      # integer keys read as plain numbers instead of one-hot
