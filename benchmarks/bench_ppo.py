@@ -35,8 +35,8 @@ import torch
 torch.set_num_threads(1)
 
 
-def compose(overrides: list[str]) -> dict:
-    """The resolved config ``rbp-train`` composes for ``overrides``."""
+def compose(overrides: list[str]):
+    """The checked config ``rbp-train`` composes for ``overrides`` (a ``TrainConfig``)."""
     from rbplatform.train import configs
     from rbplatform.train.config import resolve
 
@@ -234,7 +234,7 @@ def episodes_to(env_id: str, seed: int, max_frames: int, extra: list[str]) -> di
             *extra,
         ]
     )
-    fpb = int(cfg["algo"]["frames_per_batch"])
+    fpb = cfg.algo.frames_per_batch
     track = RollingSuccess(f"seed {seed}")
     start = time.perf_counter()
     out = Path(os.environ.get("TMPDIR", "/tmp")) / f"bench_ppo_se_{os.getpid()}_{seed}"

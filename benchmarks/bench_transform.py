@@ -217,8 +217,8 @@ def bench(name: str, specs, rounds: int, batches: int) -> dict:
     }
 
 
-def training_config(experiment: str) -> dict:
-    """The resolved training config of ``experiment`` (``conf/experiment/``), as ``rbp-train`` composes it."""
+def training_config(experiment: str):
+    """The checked training config of ``experiment`` (``conf/experiment/``), as ``rbp-train`` composes it."""
     from rbplatform.train.config import resolve
     from rbplatform.train.configs import compose
 
@@ -245,13 +245,13 @@ def bench_policy(rounds: int, batches: int) -> dict:
 
     vanilla, open_box = training_config("vanilla"), training_config("open_box")
     for cfg in (vanilla, open_box):
-        cfg["env"]["num_envs"] = NUM_ENVS
+        cfg.env.num_envs = NUM_ENVS
     bolted_setup = build_setup(open_box)
-    multibolt = MultiBolt([b.bolt for b in bolted_setup.bolts])
-    make = plugins.load("envs", open_box["env"]["plugin"])
+    multibolt = MultiBolt(bolted_setup.bolts)
+    make = plugins.load("envs", open_box.env.plugin)
 
     def base():
-        return make(open_box["env"]["id"], num_envs=NUM_ENVS, seed=0, fluents=multibolt.fluent_factory())
+        return make(open_box.env.id, num_envs=NUM_ENVS, seed=0, fluents=multibolt.fluent_factory())
 
     clock = {"s": 0.0}
     transform = BoltTransform(multibolt)
@@ -290,8 +290,8 @@ def bench_policy(rounds: int, batches: int) -> dict:
         "training bolt vs no bolt": ("training env + bolt", "training env, no bolt"),
     }
     return {
-        "bolt": "; ".join(b.formula for b in bolted_setup.bolts),
-        "agent": open_box["agent"],
+        "bolt": "; ".join(r.formula for b in bolted_setup.bolts for r in b.rules),
+        "agent": vars(open_box.agent),
         "cpu_seconds": cpu,
         "wall_seconds": wall,
         "median_s": med,

@@ -2,6 +2,7 @@
 #   rbp-train experiment=open_box seed=1 algo.total_frames=200000
 #   rbp-train experiment=open_box seed=1,2,3 bolt.reward_mode=terminal,shaping -m
 defaults:
+  - rbp_schema      # the typed schema (rbplatform.train.config.TrainConfig): unknown keys and bad types fail
   - _self_
   - env: babyai
   - translator: lambda

@@ -27,7 +27,12 @@ from omegaconf import DictConfig
 from rbplatform.errors import RbpError
 from rbplatform.train import checkpoint as ckpt
 from rbplatform.train import configs
-from rbplatform.train.config import flatten, resolve
+from rbplatform.train.artifacts import log_bolts, log_config, log_evaluation, log_learning_curve
+from rbplatform.train.config import TrainConfig, check, flatten, resolve
+from rbplatform.train.policy_eval import evaluate_policy
+from rbplatform.train.ppo import TrainResult, train, update_threads
+from rbplatform.train.recording import save_gif
+from rbplatform.train.setup import Setup, build_setup, build_trainee
 from rbplatform.train.tracking import SWEEP_TAG, Tracker, plugin_tags, start_tags, sweep_parent
 
 
@@ -35,29 +40,102 @@ def _terminate(signum: int, _frame: Any) -> None:
     raise KeyboardInterrupt(f"signal {signum}")
 
 
-def _run_tags(data: dict[str, Any], tracker_uri: str) -> dict[str, str]:
-    tags = {"rbp.env": data["env"]["id"], "rbp.bolts": ",".join(b["name"] for b in data["bolt"]["specs"])}
+def run(cfg: DictConfig) -> dict[str, float]:
+    """Train (or resume) one run as ``cfg`` says; returns the final evaluation's metrics.
+
+    Everything that bad input can break — the config, the checkpoint to resume, the bolts' translation,
+    the agent — is built before the MLflow run is created, so a bad run leaves nothing behind.
+    """
+    config, state, output_dir = _prepare(cfg)
+    torch.set_num_threads(config.threads)
+    config.update_threads = update_threads(config.update_threads, _parallel_jobs())
+    setup = build_setup(config)
+    agent = build_trainee(config, setup)
+    tracker = _open_run(config, setup, state)
+    status = "FAILED"
+    try:
+        if not tracker.resumed:
+            tracker.log_params(flatten(config.as_dict()))
+            log_config(tracker, config.as_dict())
+            log_bolts(tracker, setup.bolts)
+        kind = "resumed" if tracker.resumed else "new"
+        print(f"rbp-train: MLflow run {tracker.run_id} ({kind}) in {tracker.uri}")
+        result = train(
+            config,
+            output_dir,
+            setup=setup,
+            agent=agent,
+            tracker=tracker,
+            resume=state,
+            progress=config.progress,
+        )
+        if state is not None and result.updates == state.update:  # the run had already reached its budget
+            print(f"rbp-train: nothing to do: the checkpoint already has {result.frames} frames")
+            evaluation = {}
+        else:
+            log_learning_curve(tracker, result.history, setup.bolt_names, output_dir)
+            tracker.log_artifact(result.checkpoint, "checkpoints")
+            evaluation = _evaluate_and_log(config, result, tracker, output_dir)
+        status = "FINISHED"
+    except KeyboardInterrupt:
+        status = "KILLED"
+        raise
+    finally:
+        tracker.end(status)
+    print(
+        f"rbp-train: done: {result.frames} frames, {result.updates} updates; checkpoint {result.checkpoint}"
+    )
+    print(
+        f"rbp-train: see it with `make dashboard` or `mlflow ui --backend-store-uri {tracker.uri}`"
+        f" (run {tracker.run_id})"
+    )
+    return evaluation
+
+
+def _prepare(cfg: DictConfig) -> tuple[TrainConfig, ckpt.Checkpoint | None, Path]:
+    """The checked config, the checkpoint to continue from (``resume=``) and the run's output folder."""
+    if not cfg.get("resume"):
+        output_dir = Path(HydraConfig.get().runtime.output_dir) if HydraConfig.initialized() else Path.cwd()
+        return resolve(cfg), None, output_dir
+    state = ckpt.load(cfg.resume)
+    config = TrainConfig.from_dict(state.config)
+    if _overridden("algo.total_frames"):
+        config.algo.total_frames = int(cfg.algo.total_frames)
+    config.progress = bool(cfg.progress)
+    config.resume = None
+    check(config)
+    return config, state, ckpt.find(cfg.resume).parent.parent
+
+
+def _open_run(config: TrainConfig, setup: Setup, state: ckpt.Checkpoint | None) -> Tracker:
+    """The MLflow run: a new one (nested under its sweep's parent), or the checkpoint's, re-opened."""
+    logger = config.logger
+    tags = {
+        "rbp.env": config.env.id,
+        "rbp.bolts": ",".join(setup.bolt_names),
+        **plugin_tags(setup.plugins_used),
+    }
     hc = HydraConfig.get() if HydraConfig.initialized() else None
     if hc is not None and hc.mode == RunMode.MULTIRUN:
         tags[SWEEP_TAG] = str(hc.sweep.dir)
         tags["rbp.sweep_job"] = str(hc.job.num)
-    return tags
+    tags = start_tags(tags)
+    if state is None and SWEEP_TAG in tags:
+        parent = sweep_parent(
+            Tracker.client_for(logger.tracking_uri), logger.experiment_name, tags[SWEEP_TAG]
+        )
+        if parent:
+            tags["mlflow.parentRunId"] = parent
+    run_id = state.run_id if state else None
+    return Tracker(
+        logger.tracking_uri, logger.experiment_name, run_id=run_id, run_name=logger.run_name, tags=tags
+    )
 
 
 def _overridden(key: str) -> bool:
     if not HydraConfig.initialized():
         return False
     return any(o.split("=", 1)[0].lstrip("+~") == key for o in HydraConfig.get().overrides.task)
-
-
-def _load_resume(cfg: DictConfig) -> tuple[dict[str, Any], ckpt.Checkpoint, Path]:
-    state = ckpt.load(cfg.resume)
-    data = state.config
-    if _overridden("algo.total_frames"):
-        data["algo"]["total_frames"] = int(cfg.algo.total_frames)
-    data["progress"] = bool(cfg.progress)
-    output_dir = ckpt.find(cfg.resume).parent.parent
-    return data, state, output_dir
 
 
 def _parallel_jobs() -> int:
@@ -72,84 +150,19 @@ def _parallel_jobs() -> int:
     return jobs if jobs > 0 else max(1, (os.cpu_count() or 1) + 1 + jobs)  # joblib: -1 is every core
 
 
-def run(cfg: DictConfig) -> dict[str, Any]:
-    """Train (or resume) one run as ``cfg`` says; returns the final evaluation's metrics."""
-    from rbplatform.train.artifacts import log_bolts, log_config, log_learning_curve
-    from rbplatform.train.ppo import train, update_threads
-
-    if cfg.get("resume"):
-        data, state, output_dir = _load_resume(cfg)
-    else:
-        data, state = resolve(cfg), None
-        output_dir = Path(HydraConfig.get().runtime.output_dir) if HydraConfig.initialized() else Path.cwd()
-    torch.set_num_threads(int(data["threads"]))
-    data["update_threads"] = update_threads(data.get("update_threads", "auto"), _parallel_jobs())
-    logger = data["logger"]
-    uri = logger["tracking_uri"]
-
-    from rbplatform.train.setup import build_setup
-
-    setup = build_setup(data)  # translates the bolts: fail before creating an MLflow run
-    tags = start_tags({**plugin_tags(setup.plugins_used), **_run_tags(data, uri)})
-    if state is None and SWEEP_TAG in tags:
-        parent = sweep_parent(Tracker.client_for(uri), logger["experiment_name"], tags[SWEEP_TAG])
-        if parent:
-            tags["mlflow.parentRunId"] = parent
-    tracker = Tracker(
-        uri,
-        logger["experiment_name"],
-        run_id=state.run_id if state else None,
-        run_name=logger.get("run_name"),
-        tags=tags,
-    )
-    status = "FAILED"
-    try:
-        if not tracker.resumed:
-            tracker.log_params(flatten(data))
-            log_config(tracker, data)
-            log_bolts(tracker, setup.bolts)
-        print(f"rbp-train: MLflow run {tracker.run_id} ({'resumed' if tracker.resumed else 'new'}) in {uri}")
-        result = train(
-            data, output_dir, tracker=tracker, resume=state, setup=setup, progress=data["progress"]
-        )
-        if state is not None and result.updates == state.update:  # the run had already reached its budget
-            print(f"rbp-train: nothing to do: the checkpoint already has {result.frames} frames")
-            evaluation = {}
-        else:
-            log_learning_curve(tracker, result.history, setup.bolt_names, output_dir)
-            tracker.log_artifact(result.checkpoint, "checkpoints")
-            evaluation = _evaluate_and_log(data, result, tracker, output_dir)
-        status = "FINISHED"
-    except KeyboardInterrupt:
-        status = "KILLED"
-        raise
-    finally:
-        tracker.end(status)
-    print(
-        f"rbp-train: done: {result.frames} frames, {result.updates} updates; checkpoint {result.checkpoint}"
-    )
-    print(
-        f"rbp-train: see it with `make dashboard` or `mlflow ui --backend-store-uri {uri}`"
-        f" (run {tracker.run_id})"
-    )
-    return evaluation
-
-
-def _evaluate_and_log(cfg: dict[str, Any], result, tracker: Tracker, output_dir: Path) -> dict[str, float]:
+def _evaluate_and_log(
+    config: TrainConfig, result: TrainResult, tracker: Tracker, output_dir: Path
+) -> dict[str, float]:
     """The end-of-training evaluation: ``eval/*`` metrics at the run's last step, and its GIF."""
-    from rbplatform.train.artifacts import log_evaluation
-    from rbplatform.train.policy_eval import evaluate_policy
-    from rbplatform.train.recording import save_gif
-
-    ev_cfg = cfg["eval"]
-    if not ev_cfg["episodes"]:
+    ev_cfg = config.eval
+    if not ev_cfg.episodes:
         return {}
-    seed = int(cfg["seed"]) + 1_000_003
+    seed = config.seed + 1_000_003
     ev = evaluate_policy(
-        cfg, result.agent, result.setup, ev_cfg["episodes"], ev_cfg["greedy"], seed, ev_cfg["gif_episodes"]
+        config, result.agent, result.setup, ev_cfg.episodes, ev_cfg.greedy, seed, ev_cfg.gif_episodes
     )
-    if ev_cfg["gif_episodes"] and not ev.frames:
-        plugin = cfg["env"]["plugin"]
+    if ev_cfg.gif_episodes and not ev.frames:
+        plugin = config.env.plugin
         print(f"rbp-train: the {plugin!r} environment cannot draw itself (no render_frames hook): no GIF")
     gif = save_gif(ev.frames, Path(output_dir) / "eval.gif")
     metrics = ev.metrics()

@@ -1,36 +1,166 @@
-"""Checking and flattening the composed Hydra configuration."""
+"""The typed configuration of ``rbp-train``: dataclasses registered in Hydra's ConfigStore, and its checks.
+
+``conf/config.yaml`` starts from the schema :class:`TrainConfig` (stored as ``rbp_schema``), so Hydra
+refuses a key that does not exist (``algo.lrr=0.1``) or a value of the wrong type (``algo.lr=fast``) while
+composing, and the YAML files give the values. :func:`resolve` turns the composed config into a
+:class:`TrainConfig` and :func:`check` refuses values no run can use — before anything is written, with one
+line that names the key, the bad value and what is allowed.
+
+Plugin options (``env.options``, ``agent.options``, ``translator.options``) and bolt specs
+(``bolt.specs``) are free-form: the plugins check them.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from omegaconf import DictConfig, OmegaConf
+import torch
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from rbplatform.errors import RbpError
+
+SCHEMA = "rbp_schema"
+LOSS_CRITIC_TYPES = ("l1", "l2", "smooth_l1")
 
 
 class ConfigError(RbpError):
     """A configuration that cannot be run, with the key that is wrong."""
 
 
-REQUIRED = (
-    "seed",
-    "env.plugin",
-    "env.id",
-    "env.num_envs",
-    "agent.plugin",
-    "algo.total_frames",
-    "algo.frames_per_batch",
-    "logger.tracking_uri",
-    "logger.experiment_name",
-)
+@dataclass
+class EnvConfig:
+    """``env``: the ``rbplatform.envs`` plugin, the level, how many sub-environments, the plugin's options."""
+
+    plugin: str = MISSING
+    id: str = MISSING
+    num_envs: int = MISSING
+    options: dict[str, Any] = field(default_factory=dict)
 
 
-def resolve(cfg: DictConfig) -> dict[str, Any]:
-    """The config as plain containers with every interpolation resolved, or one :class:`ConfigError`."""
-    missing = sorted(OmegaConf.missing_keys(cfg))
+@dataclass
+class PluginConfig:
+    """``translator`` / ``agent``: a plugin and the options its factory takes."""
+
+    plugin: str = MISSING
+    options: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class FluentsConfig:
+    """``fluents``: the ``rbplatform.fluents`` plugin grounding the bolts' atoms."""
+
+    plugin: str = MISSING
+
+
+@dataclass
+class BoltConfig:
+    """``bolt``: the bolts (``specs``), the plugin building them, the defaults every spec may override."""
+
+    specs: list[Any] = field(default_factory=list)
+    plugin: str = "rules"
+    reward_mode: str = "terminal"
+    reward: Any = 1.0  # one number, or one per rule
+    violation: float = 0.0
+    terminate_on_violation: bool = False
+    shaping_base: str = "terminal"
+    count_possible: bool = True
+
+
+@dataclass
+class PPOConfig:
+    """``algo``: PPO (torchrl's ``ClipPPOLoss`` and ``GAE``) and its schedules."""
+
+    total_frames: int = MISSING
+    frames_per_batch: int = MISSING
+    minibatch_size: int = MISSING
+    epochs: int = MISSING
+    lr: float = MISSING
+    adam_eps: float = MISSING
+    gamma: float = MISSING
+    gae_lambda: float = MISSING
+    clip_epsilon: float = MISSING
+    entropy_coeff: float = MISSING
+    critic_coeff: float = MISSING
+    loss_critic_type: str = MISSING
+    normalize_advantage: bool = MISSING
+    max_grad_norm: float = MISSING
+    recurrence: int = MISSING
+    collector_workers: int = 1
+    lr_final: float | None = None
+    entropy_coeff_final: float | None = None
+    anneal_frames: int | None = None
+
+
+@dataclass
+class LoggerConfig:
+    """``logger``: the MLflow store and experiment."""
+
+    tracking_uri: str = MISSING
+    experiment_name: str = MISSING
+    run_name: str | None = None
+
+
+@dataclass
+class CheckpointConfig:
+    every: int = MISSING  # updates between checkpoints
+
+
+@dataclass
+class EvalConfig:
+    """``eval``: the evaluation of the final policy."""
+
+    episodes: int = MISSING
+    greedy: bool = MISSING
+    gif_episodes: int = MISSING
+
+
+@dataclass
+class TrainConfig:
+    """Everything one ``rbp-train`` run is made of."""
+
+    env: EnvConfig = field(default_factory=EnvConfig)
+    translator: PluginConfig = field(default_factory=PluginConfig)
+    fluents: FluentsConfig = field(default_factory=FluentsConfig)
+    bolt: BoltConfig = field(default_factory=BoltConfig)
+    agent: PluginConfig = field(default_factory=PluginConfig)
+    algo: PPOConfig = field(default_factory=PPOConfig)
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
+    checkpoint: CheckpointConfig = field(default_factory=CheckpointConfig)
+    eval: EvalConfig = field(default_factory=EvalConfig)
+    seed: int = MISSING
+    device: str = MISSING
+    threads: int = MISSING  # torch threads per process
+    update_threads: Any = MISSING  # a positive number or "auto"
+    progress: bool = MISSING
+    resume: str | None = None
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain containers (checkpoints, MLflow params and artifacts)."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> TrainConfig:
+        """A config from :meth:`as_dict` (e.g. a checkpoint's), checked against the schema."""
+        return _typed(dict(data))
+
+
+ConfigStore.instance().store(name=SCHEMA, node=TrainConfig)
+
+
+def _typed(cfg: Any) -> TrainConfig:
+    try:
+        return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(TrainConfig), cfg))
+    except OmegaConfBaseException as exc:
+        raise ConfigError(f"bad configuration: {exc}".splitlines()[0]) from None
+
+
+def resolve(cfg: DictConfig) -> TrainConfig:
+    """The composed config as a checked :class:`TrainConfig` (interpolations resolved), or one ConfigError."""
+    missing = sorted(k for k in OmegaConf.missing_keys(cfg) if not k.startswith("hydra."))
     if missing:
         raise ConfigError(
             f"missing value for {', '.join(missing)}: set it on the command line, e.g. {missing[0]}=..."
@@ -39,24 +169,106 @@ def resolve(cfg: DictConfig) -> dict[str, Any]:
         data = OmegaConf.to_container(cfg, resolve=True)
     except OmegaConfBaseException as exc:
         raise ConfigError(f"bad configuration: {exc}".splitlines()[0]) from None
-    for key in REQUIRED:
-        node: Any = data
-        for part in key.split("."):
-            if not isinstance(node, Mapping) or part not in node or node[part] is None:
-                raise ConfigError(f"the configuration has no {key!r}; set it with {key}=...")
-            node = node[part]
-    algo = data["algo"]
-    if algo["frames_per_batch"] % data["env"]["num_envs"]:
-        raise ConfigError(
-            f"algo.frames_per_batch={algo['frames_per_batch']} must be a multiple of "
-            f"env.num_envs={data['env']['num_envs']}"
-        )
-    if algo["frames_per_batch"] % algo["minibatch_size"]:
-        raise ConfigError(
-            f"algo.minibatch_size={algo['minibatch_size']} must divide "
-            f"algo.frames_per_batch={algo['frames_per_batch']}"
-        )
-    return data
+    data.pop("hydra", None)
+    config = _typed(data)
+    check(config)
+    return config
+
+
+def _need(ok: bool, key: str, value: Any, allowed: str) -> None:
+    if not ok:
+        raise ConfigError(f"{key}={value!r}: {allowed}")
+
+
+def check(cfg: TrainConfig) -> None:
+    """Refuse, with one line naming the key, every value no run can use."""
+    algo, env = cfg.algo, cfg.env
+    for key, value in (
+        ("algo.total_frames", algo.total_frames),
+        ("algo.frames_per_batch", algo.frames_per_batch),
+        ("algo.minibatch_size", algo.minibatch_size),
+        ("algo.epochs", algo.epochs),
+        ("algo.recurrence", algo.recurrence),
+        ("algo.collector_workers", algo.collector_workers),
+        ("env.num_envs", env.num_envs),
+        ("threads", cfg.threads),
+        ("checkpoint.every", cfg.checkpoint.every),
+    ):
+        _need(value >= 1, key, value, "must be a whole number of at least 1")
+    for key, value in (
+        ("algo.lr", algo.lr),
+        ("algo.adam_eps", algo.adam_eps),
+        ("algo.clip_epsilon", algo.clip_epsilon),
+        ("algo.max_grad_norm", algo.max_grad_norm),
+    ):
+        _need(value > 0, key, value, "must be a number greater than 0")
+    for key, value in (("algo.gamma", algo.gamma), ("algo.gae_lambda", algo.gae_lambda)):
+        _need(0 <= value <= 1, key, value, "must be between 0 and 1")
+    for key, value in (
+        ("algo.entropy_coeff", algo.entropy_coeff),
+        ("algo.critic_coeff", algo.critic_coeff),
+        ("eval.episodes", cfg.eval.episodes),
+        ("eval.gif_episodes", cfg.eval.gif_episodes),
+    ):
+        _need(value >= 0, key, value, "must be 0 or more")
+    for key, value in (
+        ("algo.lr_final", algo.lr_final),
+        ("algo.entropy_coeff_final", algo.entropy_coeff_final),
+    ):
+        _need(value is None or value >= 0, key, value, "must be 0 or more, or null (no annealing)")
+    _need(
+        algo.anneal_frames is None or algo.anneal_frames >= 1,
+        "algo.anneal_frames",
+        algo.anneal_frames,
+        "must be a whole number of at least 1, or null (over algo.total_frames)",
+    )
+    _need(
+        algo.loss_critic_type in LOSS_CRITIC_TYPES,
+        "algo.loss_critic_type",
+        algo.loss_critic_type,
+        f"must be one of {', '.join(LOSS_CRITIC_TYPES)}",
+    )
+    threads = cfg.update_threads
+    _need(
+        threads == "auto" or (isinstance(threads, int) and not isinstance(threads, bool) and threads >= 1),
+        "update_threads",
+        threads,
+        "must be 'auto' or a whole number of at least 1",
+    )
+    _need(
+        algo.frames_per_batch % env.num_envs == 0,
+        "algo.frames_per_batch",
+        algo.frames_per_batch,
+        f"must be a multiple of env.num_envs={env.num_envs}",
+    )
+    _need(
+        algo.minibatch_size <= algo.frames_per_batch and algo.frames_per_batch % algo.minibatch_size == 0,
+        "algo.minibatch_size",
+        algo.minibatch_size,
+        f"must divide algo.frames_per_batch={algo.frames_per_batch}",
+    )
+    _need(
+        env.num_envs % algo.collector_workers == 0,
+        "algo.collector_workers",
+        algo.collector_workers,
+        f"must divide env.num_envs={env.num_envs} (each worker steps as many sub-environments)",
+    )
+    _check_device(cfg.device)
+
+
+def _check_device(device: str) -> None:
+    try:
+        parsed = torch.device(device)
+    except (RuntimeError, TypeError):
+        raise ConfigError(f"device={device!r}: not a torch device (e.g. cpu, cuda, cuda:0, mps)") from None
+    if parsed.type == "cuda" and not torch.cuda.is_available():
+        raise ConfigError(f"device={device!r}: CUDA is not available on this machine (use device=cpu)")
+    if parsed.type == "cuda" and parsed.index is not None and parsed.index >= torch.cuda.device_count():
+        raise ConfigError(f"device={device!r}: this machine has {torch.cuda.device_count()} CUDA device(s)")
+    if parsed.type == "mps" and not torch.backends.mps.is_available():
+        raise ConfigError(f"device={device!r}: MPS is not available on this machine (use device=cpu)")
+    if parsed.type not in ("cpu", "cuda", "mps"):
+        raise ConfigError(f"device={device!r}: rbp-train runs on cpu, cuda or mps")
 
 
 def flatten(data: Mapping[str, Any], prefix: str = "") -> Iterator[tuple[str, Any]]:

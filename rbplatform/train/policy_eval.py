@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +25,7 @@ from rbplatform.agents.base import automaton_size
 from rbplatform.bolt_specs import observed as observed_specs
 from rbplatform.keys import AUTOMATON_ONEHOT
 from rbplatform.train import checkpoint as ckpt
+from rbplatform.train.config import TrainConfig
 from rbplatform.train.recording import Recorder, require_frames
 from rbplatform.train.setup import Setup, build_agent, build_setup
 from rbplatform.train.stats import Episodes, EpisodeStats, episode_metrics
@@ -111,7 +112,7 @@ def play(
 
 
 def evaluate_policy(
-    cfg: dict[str, Any],
+    cfg: TrainConfig,
     agent,
     setup: Setup,
     episodes: int,
@@ -127,10 +128,10 @@ def evaluate_policy(
     an environment that cannot is an error); ``observed``: the setup's last bolts are only observed, the
     policy does not read their automata.
     """
-    env = agent.wrap_env(setup.make_env(num_envs=min(cfg["env"]["num_envs"], max(episodes, 1)), seed=seed))
+    env = agent.wrap_env(setup.make_env(num_envs=min(cfg.env.num_envs, max(episodes, 1)), seed=seed))
     try:
         if record and gif_required:
-            require_frames(env, cfg["env"]["plugin"])
+            require_frames(env, cfg.env.plugin)
         policy = agent.acting_policy
         if observed:
             width = automaton_size(env.observation_spec) - sum(b.num_states for b in setup.bolts[-observed:])
@@ -159,20 +160,17 @@ def _reading_first_automata(
     return act
 
 
-def with_observed(cfg: dict[str, Any], observe: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+def with_observed(cfg: TrainConfig, observe: Sequence[Mapping[str, Any]]) -> TrainConfig:
     """``cfg`` with the bolt specs ``observe`` appended, each paying nothing and ending no episode."""
-    cfg = copy.deepcopy(cfg)
-    bolt = dict(cfg.get("bolt") or {})
-    bolt["specs"] = [*(bolt.get("specs") or []), *observed_specs(observe)]
-    cfg["bolt"] = bolt
-    return cfg
+    specs = [*copy.deepcopy(cfg.bolt.specs), *observed_specs(observe)]
+    return replace(cfg, bolt=replace(cfg.bolt, specs=specs))
 
 
 def load_policy(where: str | Path | ckpt.Checkpoint, seed: int = 0) -> tuple[ckpt.Checkpoint, Setup, Any]:
     """The checkpoint ``where`` names, the run's setup rebuilt from its config, and its trained agent."""
     state = where if isinstance(where, ckpt.Checkpoint) else ckpt.load(where)
-    cfg = state.config
-    torch.set_num_threads(int(cfg.get("threads", 1)))
+    cfg = TrainConfig.from_dict(state.config)
+    torch.set_num_threads(cfg.threads)
     setup = build_setup(cfg)
     probe = setup.make_env(num_envs=1, seed=seed)
     agent = build_agent(cfg, probe)
@@ -192,7 +190,7 @@ def evaluate_checkpoint(
 ) -> Evaluation:
     """Rebuild the run of a checkpoint and evaluate its policy (with the extra bolts ``observe``)."""
     state, setup, agent = load_policy(where, seed)
-    cfg = state.config
+    cfg = TrainConfig.from_dict(state.config)
     if observe:
         cfg = with_observed(cfg, observe)
         setup = build_setup(cfg)

@@ -1,4 +1,9 @@
-"""From a resolved config to what PPO needs: the bolts, a factory of (bolted) environments, the agent."""
+"""From a checked config to what PPO needs: the bolts, a factory of (bolted) environments, the agent.
+
+Everything here can fail on bad input (a sentence that does not translate, an atom the fluents cannot
+ground, an agent that does not fit the environment), so ``rbp-train`` builds it before it creates the
+MLflow run.
+"""
 
 from __future__ import annotations
 
@@ -12,9 +17,11 @@ from torchrl.envs import EnvBase
 
 from rbplatform import plugins
 from rbplatform.agents import ActorCritic
-from rbplatform.bolt_specs import DEFAULT_PLUGIN, BoltContext, build_bolts
+from rbplatform.bolt_specs import BoltContext, build_bolts
 from rbplatform.bolts import Bolt
+from rbplatform.errors import RbpError
 from rbplatform.presence import checkable
+from rbplatform.train.config import ConfigError, TrainConfig
 from rbplatform.transform import make_env
 
 
@@ -32,36 +39,33 @@ class Setup:
         return [b.name for b in self.bolts]
 
 
-def build_setup(cfg: dict[str, Any]) -> Setup:
+def build_setup(cfg: TrainConfig) -> Setup:
     """Translate and compile the bolts, and prepare a factory for the environments they restrain."""
-    env_cfg, bolt_cfg, translator_cfg = cfg["env"], cfg.get("bolt") or {}, cfg["translator"]
+    env, bolt, translator = cfg.env, cfg.bolt, cfg.translator
     context = BoltContext(
-        fluents=cfg["fluents"]["plugin"],
-        gamma=float(cfg["algo"]["gamma"]),
-        make_translator=partial(
-            _translator, translator_cfg["plugin"], dict(translator_cfg.get("options") or {})
-        ),
+        fluents=cfg.fluents.plugin,
+        gamma=cfg.algo.gamma,
+        make_translator=partial(_translator, translator.plugin, dict(translator.options)),
     )
-    bolts = build_bolts(bolt_cfg, context)
-    used = [("envs", env_cfg["plugin"]), ("agents", cfg["agent"]["plugin"])]
+    bolts = build_bolts(vars(bolt), context)
+    used = [("envs", env.plugin), ("agents", cfg.agent.plugin)]
     if bolts:
-        used.append(("fluents", context.fluents))
-        plugin = bolt_cfg.get("plugin") or DEFAULT_PLUGIN
-        used += sorted({("bolts", spec.get("plugin", plugin)) for spec in bolt_cfg["specs"]})
+        used.append(("fluents", cfg.fluents.plugin))
+        used += sorted({("bolts", spec.get("plugin", bolt.plugin)) for spec in bolt.specs})
         if any(b.sentences for b in bolts):
-            used.append(("translators", translator_cfg["plugin"]))
-    count_possible = bool(bolt_cfg.get("count_possible", True)) and checkable(bolts)
+            used.append(("translators", translator.plugin))
+    count_possible = bolt.count_possible and checkable(bolts)
 
     def make(num_envs: int | None = None, seed: int | None = None) -> EnvBase:
         return make_env(
-            env_cfg["plugin"],
-            env_cfg["id"],
+            env.plugin,
+            env.id,
             bolts,
-            num_envs=num_envs or env_cfg["num_envs"],
-            seed=cfg["seed"] if seed is None else seed,
-            device=cfg.get("device", "cpu"),
+            num_envs=num_envs or env.num_envs,
+            seed=cfg.seed if seed is None else seed,
+            device=cfg.device,
             count_possible=count_possible,
-            **(env_cfg.get("options") or {}),
+            **env.options,
         )
 
     return Setup(make_env=make, bolts=bolts, plugins_used=used, count_possible=count_possible)
@@ -71,9 +75,38 @@ def _translator(name: str, options: dict[str, Any]):
     return plugins.load("translators", name)(**options)
 
 
-def build_agent(cfg: dict[str, Any], env: EnvBase) -> ActorCritic:
-    """The configured agent plugin, built for ``env``'s observation and action specs."""
-    agent_cfg = cfg["agent"]
-    factory = plugins.load("agents", agent_cfg["plugin"])
-    torch.manual_seed(cfg["seed"])
-    return factory(env.observation_spec, env.action_spec, **(agent_cfg.get("options") or {}))
+def build_agent(cfg: TrainConfig, env: EnvBase) -> ActorCritic:
+    """The configured agent plugin, built for ``env``'s observation and action specs.
+
+    A factory that fails on its options (an unknown one, a value torch cannot build) is one ConfigError
+    naming ``agent.options``, not a traceback from inside torch.
+    """
+    factory = plugins.load("agents", cfg.agent.plugin)
+    torch.manual_seed(cfg.seed)
+    try:
+        return factory(env.observation_spec, env.action_spec, **cfg.agent.options)
+    except RbpError:
+        raise
+    except (TypeError, ValueError, RuntimeError) as exc:
+        detail = str(exc).splitlines()[0] if str(exc) else ""
+        raise ConfigError(
+            f"agent.options={cfg.agent.options}: the {cfg.agent.plugin!r} agent cannot be built with them "
+            f"({type(exc).__name__}: {detail})"
+        ) from None
+
+
+def build_trainee(cfg: TrainConfig, setup: Setup) -> ActorCritic:
+    """The agent for ``setup``'s environment, checked against how PPO will cut its batches."""
+    probe = setup.make_env(num_envs=1, seed=cfg.seed)
+    try:
+        agent = build_agent(cfg, probe)
+    finally:
+        probe.close()
+    algo = cfg.algo
+    steps = algo.frames_per_batch // cfg.env.num_envs
+    if agent.memory and (steps % algo.recurrence or algo.minibatch_size % algo.recurrence):
+        raise ConfigError(
+            f"algo.recurrence={algo.recurrence} must divide the steps per environment in a batch ({steps}) "
+            f"and algo.minibatch_size={algo.minibatch_size}"
+        )
+    return agent

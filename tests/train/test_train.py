@@ -260,25 +260,71 @@ def test_sweep_groups_runs_under_a_parent(store, tmp_path):
         assert child.info.status == "FINISHED"
 
 
-@pytest.mark.parametrize(
-    ("overrides", "message"),
-    [
-        (["env.plugin=nope"], "no plugin named 'nope' in group 'rbplatform.envs'"),
-        (
-            ["bolt.specs=[{name: b}]"],
-            "bolt 'b' (bolt.specs[0]): give either a sentence (English) or a formula",
-        ),
-        (["bolt.specs=[{name: b, formula: 'F a', colour: red}]"], "unknown keys ['colour']"),
-        (["bolt.specs=[{name: b, formula: 'F at_nowhere'}]"], "unknown fluent 'at_nowhere'"),
-        (["algo.minibatch_size=300"], "algo.minibatch_size=300 must divide algo.frames_per_batch=512"),
-        (["algo.total_frames=???"], "missing value for algo.total_frames"),
-    ],
-)
-def test_config_errors_are_one_clear_message(make_cfg, tmp_path, monkeypatch, overrides, message):
+BAD_CONFIGS = [
+    (["env.plugin=nope"], "no plugin named 'nope' in group 'rbplatform.envs'"),
+    (["algo.total_frames=-5"], "algo.total_frames=-5: must be a whole number of at least 1"),
+    (["algo.total_frames=0"], "algo.total_frames=0: must be a whole number of at least 1"),
+    (["algo.frames_per_batch=0"], "algo.frames_per_batch=0: must be a whole number of at least 1"),
+    (["algo.lr=-0.001"], "algo.lr=-0.001: must be a number greater than 0"),
+    (["algo.lr=0"], "algo.lr=0.0: must be a number greater than 0"),
+    (["algo.minibatch_size=0"], "algo.minibatch_size=0: must be a whole number of at least 1"),
+    (["algo.minibatch_size=1024"], "algo.minibatch_size=1024: must divide algo.frames_per_batch=512"),
+    (["algo.minibatch_size=300"], "algo.minibatch_size=300: must divide algo.frames_per_batch=512"),
+    (["algo.epochs=0"], "algo.epochs=0: must be a whole number of at least 1"),
+    (["algo.gamma=1.5"], "algo.gamma=1.5: must be between 0 and 1"),
+    (["algo.gae_lambda=-0.1"], "algo.gae_lambda=-0.1: must be between 0 and 1"),
+    (["algo.loss_critic_type=l3"], "algo.loss_critic_type='l3': must be one of l1, l2, smooth_l1"),
+    (["algo.collector_workers=3"], "algo.collector_workers=3: must divide env.num_envs=8"),
+    (["env.num_envs=0"], "env.num_envs=0: must be a whole number of at least 1"),
+    (["env.num_envs=3"], "algo.frames_per_batch=512: must be a multiple of env.num_envs=3"),
+    (["device=gpu"], "device='gpu': not a torch device"),
+    (["device=cuda:99"], "device='cuda:99': "),
+    (["threads=0"], "threads=0: must be a whole number of at least 1"),
+    (["update_threads=0"], "update_threads=0: must be 'auto' or a whole number of at least 1"),
+    (["update_threads=many"], "update_threads='many': must be 'auto' or a whole number of at least 1"),
+    (["checkpoint.every=0"], "checkpoint.every=0: must be a whole number of at least 1"),
+    (["eval.episodes=-1"], "eval.episodes=-1: must be 0 or more"),
+    (["resume=/no/such/run"], "no checkpoint at /no/such/run"),
+    (["bolt.specs=[{name: b}]"], "bolt 'b' (bolt.specs[0]): give either a sentence (English) or a formula"),
+    (["bolt.specs=[{name: b, formula: 'F a', colour: red}]"], "unknown keys ['colour']"),
+    (["bolt.specs=[{name: b, formula: 'F(at_red'}]"], "bolt 'b' (bolt.specs[0]): formula 'F(at_red'"),
+    (["bolt.specs=[{name: b, formula: 'F at_nowhere'}]"], "unknown fluent 'at_nowhere'"),
+    (["bolt.specs=[{name: b, sentence: 'fly to the moon'}]"], "bolt 'b' (bolt.specs[0]): "),
+    (["bolt.specs=[{name: b, formula: F at_red}]", "bolt.plugin=nope"], "no plugin named 'nope' in group"),
+    (["bolt.reward_mode=often", "bolt.specs=[{name: b, formula: F at_red}]"], "unknown reward mode 'often'"),
+    (
+        ["env=babyai", "fluents=babyai", "agent=babyai", "agent.options.memory=8", "algo.recurrence=7"],
+        "algo.recurrence=7 must divide the steps per environment in a batch (32)",
+    ),
+    (
+        ["agent.options.hidden=-3"],
+        "agent.options={'hidden': -3, 'layers': 2, 'in_keys': None, 'as_float': []}: the 'mlp' agent",
+    ),
+    (["algo.total_frames=???"], "missing value for algo.total_frames"),
+]
+
+
+@pytest.mark.parametrize(("overrides", "message"), BAD_CONFIGS, ids=[" ".join(o) for o, _ in BAD_CONFIGS])
+def test_a_bad_config_is_one_clear_message_and_no_mlflow_run(
+    make_cfg, store, tmp_path, monkeypatch, overrides, message
+):
     monkeypatch.chdir(tmp_path)
     with pytest.raises(RbpError) as err:
         run(make_cfg(*CORRIDOR, *overrides))
-    assert message in str(err.value)
+    assert message in str(err.value).splitlines()[0]  # (a formula or sentence then shows where, with a caret)
+    if (tmp_path / "mlruns.db").exists():
+        client = MlflowClient(store)
+        assert not client.search_runs([e.experiment_id for e in client.search_experiments()])
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [("algo.lr=fast", "Value 'fast' of type 'str' could not be converted to Float"), ("algo.lrr=1", "lrr")],
+)
+def test_a_wrong_type_or_key_is_refused_while_composing(make_cfg, override, message):
+    with pytest.raises(Exception) as err:  # Hydra's own error, before rbp-train runs
+        make_cfg(*CORRIDOR, override)
+    assert message in f"{err.value} {err.value.__cause__}"
 
 
 def test_unknown_group_option_names_the_options(make_cfg):
@@ -287,21 +333,30 @@ def test_unknown_group_option_names_the_options(make_cfg):
     assert "Could not find 'env/nope'" in str(err.value)
 
 
-def test_command_line_error_is_one_line_without_traceback(tmp_path):
-    unknown_plugin = subprocess.run(
-        [RBP_TRAIN, *CORRIDOR, "agent.plugin=mpl", f"logger.tracking_uri=sqlite:///{tmp_path}/m.db"],
+@pytest.mark.parametrize(
+    ("override", "error"),
+    [
+        (
+            "agent.plugin=mpl",
+            "no plugin named 'mpl' in group 'rbplatform.agents'; did you mean 'mlp'? "
+            "(available: babyai, minigrid, mlp)",
+        ),
+        ("algo.total_frames=-5", "algo.total_frames=-5: must be a whole number of at least 1"),
+    ],
+)
+def test_command_line_error_is_one_line_without_traceback_or_run(tmp_path, override, error):
+    done = subprocess.run(
+        [RBP_TRAIN, *CORRIDOR, override, f"logger.tracking_uri=sqlite:///{tmp_path}/m.db"],
         cwd=tmp_path,
         env=ENV,
         capture_output=True,
         text=True,
         timeout=120,
     )
-    assert unknown_plugin.returncode == 2
-    assert "Traceback" not in unknown_plugin.stderr
-    assert unknown_plugin.stderr.strip().splitlines()[-1] == (
-        "rbp-train: error: no plugin named 'mpl' in group 'rbplatform.agents'; did you mean 'mlp'? "
-        "(available: babyai, minigrid, mlp)"
-    )
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [f"rbp-train: error: {error}"]
+    assert not (tmp_path / "m.db").exists()  # nothing written: no MLflow store, no empty run
+    assert not (tmp_path / "outputs").exists() or not any((tmp_path / "outputs").rglob("*.pt"))
 
 
 def test_collector_worker_processes_train_on_the_whole_batch(make_cfg, tmp_path):

@@ -356,7 +356,7 @@ def test_training_applies_the_schedules_per_update(make_cfg, tmp_path):
     result = train(cfg, tmp_path, progress=False)
     lrs = [h["train/lr"] for h in result.history]
     entropies = [h["train/entropy_coeff"] for h in result.history]
-    lr, ent = cfg["algo"]["lr"], cfg["algo"]["entropy_coeff"]
+    lr, ent = cfg.algo.lr, cfg.algo.entropy_coeff
     assert lrs == pytest.approx([lr, 0.75 * lr, 0.5 * lr, 0.25 * lr])  # set before each update's losses
     assert entropies == pytest.approx([ent, 0.75 * ent, 0.5 * ent, 0.25 * ent])
 
@@ -370,10 +370,10 @@ def test_a_recurrence_that_does_not_divide_the_batch_is_a_config_error(make_cfg,
         train(cfg, tmp_path, progress=False)
 
 
-def test_update_threads_share_the_cores_and_refuse_nonsense(monkeypatch):
+def test_update_threads_share_the_cores_and_refuse_nonsense(monkeypatch, make_cfg):
     import os
 
-    from rbplatform.train.config import ConfigError
+    from rbplatform.train.config import ConfigError, resolve
     from rbplatform.train.ppo import torch_threads, update_threads
 
     monkeypatch.setattr(os, "sched_getaffinity", lambda _pid: set(range(8)), raising=False)
@@ -381,9 +381,9 @@ def test_update_threads_share_the_cores_and_refuse_nonsense(monkeypatch):
     assert update_threads("auto", parallel_jobs=4) == 2 and update_threads(3) == 3
     monkeypatch.setattr(os, "sched_getaffinity", lambda _pid: {0, 1}, raising=False)
     assert update_threads("auto", parallel_jobs=2) == 1
-    for bad in (0, "two", None):
-        with pytest.raises(ConfigError, match="update_threads"):
-            update_threads(bad)
+    for bad in ("0", "two", "null", "true"):
+        with pytest.raises(ConfigError, match="update_threads="):
+            resolve(make_cfg(f"update_threads={bad}"))
     before = torch.get_num_threads()
     with torch_threads(before + 1):
         assert torch.get_num_threads() == before + 1
