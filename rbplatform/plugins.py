@@ -7,9 +7,11 @@ A ``configs`` entry point names a package (``rbp_example.conf``), which loading 
 does with it is in :mod:`rbplatform.train.configs`.
 
 >>> from rbplatform import plugins
->>> [p.name for p in plugins.available("envs")]          # doctest: +SKIP
-['babyai', 'example_corridor']
->>> make_env = plugins.load("envs", "babyai")             # doctest: +SKIP
+>>> "corridor" in plugins.names("envs")       # the template plugin, rbp-example, when it is installed
+True
+>>> plugins.describe("envs", "corridor").distribution
+'rbp-example'
+>>> make_corridor = plugins.load("envs", "corridor")
 """
 
 from __future__ import annotations

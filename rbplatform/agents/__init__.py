@@ -6,8 +6,10 @@ returned pair of torchrl modules reads observation keys from a tensordict and wr
 ``automaton_onehot`` when the environment has one (see :class:`rbplatform.transform.BoltTransform`).
 
 >>> from rbplatform import plugins
->>> make_agent = plugins.load("agents", "babyai")          # doctest: +SKIP
->>> agent = make_agent(env.observation_spec, env.action_spec)  # doctest: +SKIP
+>>> env = plugins.load("envs", "corridor")("corridor-4", num_envs=2)    # the template plugin's corridor
+>>> agent = plugins.load("agents", "mlp")(env.observation_spec, env.action_spec)
+>>> agent.policy(env.reset())["action"].shape
+torch.Size([2])
 """
 
 from rbplatform.agents.base import AUTOMATON_KEY, ActorCritic, build_actor_critic

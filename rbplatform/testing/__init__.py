@@ -5,8 +5,8 @@ it under a ``Test…`` name, sets the attributes, and pytest runs every contract
 installed*: everything is loaded through the registry (:func:`rbplatform.plugins.load`), exactly as
 rbplatform loads it.
 
->>> from rbplatform.testing import EnvContract                 # doctest: +SKIP
->>> class TestMyEnv(EnvContract):                              # doctest: +SKIP
+>>> from rbplatform.testing import EnvContract
+>>> class TestMyEnv(EnvContract):
 ...     plugin, env_id = "my_env", "my-level-v0"
 ...     fluents_plugin, atoms = "my_fluents", ("at_goal",)
 

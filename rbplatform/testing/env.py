@@ -1,6 +1,6 @@
 """The contract of a ``rbplatform.envs`` plugin, as tests that an env plugin's test module subclasses.
 
->>> class TestCorridor(EnvContract):                       # doctest: +SKIP
+>>> class TestCorridor(EnvContract):
 ...     plugin, env_id = "corridor", "corridor-6"
 ...     fluents_plugin, atoms = "corridor", ("at_red", "at_end")
 """

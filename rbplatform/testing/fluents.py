@@ -1,6 +1,6 @@
 """The contract of a ``rbplatform.fluents`` plugin, as tests that a fluents plugin's test module subclasses.
 
->>> class TestCorridorFluents(FluentsContract):             # doctest: +SKIP
+>>> class TestCorridorFluents(FluentsContract):
 ...     plugin = "corridor"
 ...     env_plugin, env_id = "corridor", "corridor"
 """

@@ -1,6 +1,6 @@
 """The contract of a ``rbplatform.translators`` plugin, as tests that a translator's test module subclasses.
 
->>> class TestSequence(TranslatorContract):                 # doctest: +SKIP
+>>> class TestSequence(TranslatorContract):
 ...     plugin, fluents = "sequence", "corridor"
 ...     sentences = [("visit the red cell, then the blue cell", "F(at_red & F at_blue)")]
 ...     untranslatable = ["visit the moon"]

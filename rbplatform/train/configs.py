@@ -15,7 +15,7 @@ is never read). ``rbp-train`` and :func:`compose` register it; nothing is instal
 so other Hydra applications never see it. A multirun's jobs, joblib's included, get the search path with
 the config loader Hydra hands them.
 
->>> compose(["experiment=corridor_back"]).env.plugin             # doctest: +SKIP
+>>> compose(["experiment=corridor_back"]).env.plugin   # the template plugin's preset
 'corridor'
 """
 
@@ -32,6 +32,7 @@ from omegaconf import DictConfig
 
 from rbplatform import plugins
 from rbplatform.plugins import PluginError
+from rbplatform.train import config as _schema  # noqa: F401  (stores the schema conf/config.yaml starts from)
 
 CORE_PACKAGE = "rbplatform.conf"
 CORE_SEARCH_PATH = f"pkg://{CORE_PACKAGE}"

@@ -6,8 +6,8 @@ token ids (``mission``, see :mod:`rbp_babyai.mission`), the level's own ``succes
 extractor is given, ``fluents`` (bool ``[k]``). Finished sub-environments report ``done``; the collector
 resets exactly those through torchrl's ``_reset`` mask (torchrl's usual auto-reset contract).
 
->>> env = make("BabyAI-GoToRedBall-v0", num_envs=4, seed=0)   # doctest: +SKIP
->>> env.rollout(8)["next", "image"].shape                     # doctest: +SKIP
+>>> env = make("BabyAI-GoToRedBall-v0", num_envs=4, seed=0)
+>>> env.rollout(8)["next", "image"].shape
 torch.Size([4, 8, 7, 7, 3])
 """
 

@@ -15,9 +15,12 @@ The semantics follow minigrid's Baby Language verifier (``minigrid/envs/babyai/c
   (a ``drop`` that left the matching ``m`` carried before it next to a matching ``f``) are events, true only
   after the action that makes them happen.
 
->>> extractor = BabyAIFluents(["at_red_ball", "picked_up_red_ball"])   # doctest: +SKIP
->>> extractor.reset(env); extractor.step(env, 3)                      # doctest: +SKIP
-array([False,  True])
+>>> from rbp_babyai.env import make
+>>> env = make("BabyAI-GoToRedBall-v0").envs[0]       # one minigrid level
+>>> _ = env.reset(seed=1)
+>>> extractor = BabyAIFluents(["at_red_ball", "picked_up_red_ball"])
+>>> extractor.reset(env)
+array([False, False])
 """
 
 from __future__ import annotations

@@ -3,8 +3,8 @@
 The agent starts at cell 0 and moves left (action 0) or right (action 1); the episode ends at the last cell
 (reward 1, ``success``) or after ``max_steps``. Cells are coloured, so a bolt can ask for an order of visits.
 
->>> env = make("corridor", num_envs=4, seed=0)        # doctest: +SKIP
->>> env.rollout(10).shape                             # doctest: +SKIP
+>>> env = make("corridor", num_envs=4, seed=0)
+>>> env.rollout(10).shape
 torch.Size([4, 10])
 """
 

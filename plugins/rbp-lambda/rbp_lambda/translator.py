@@ -1,9 +1,9 @@
 """The ``lambda`` translator: lexicon lookup, CCG chart parsing, β-reduction, grounding, reading merging.
 
->>> from rbp_babyai.vocabulary import VOCABULARY                       # doctest: +SKIP
->>> t = LambdaTranslator().translate("go to a box and immediately open it", VOCABULARY)  # doctest: +SKIP
->>> str(t.formula)                                                     # doctest: +SKIP
-'F (at_box & X opened_box)'
+>>> from rbp_babyai.vocabulary import VOCABULARY
+>>> t = LambdaTranslator().translate("go to a box and immediately open it", VOCABULARY)
+>>> str(t.formula)
+'F(at_box & X opened_box)'
 """
 
 from __future__ import annotations
