@@ -9,6 +9,7 @@ import torch
 from torchrl.envs.utils import check_env_specs
 
 from rbplatform import plugins
+from rbplatform.errors import BoltError
 from rbplatform.translate import TranslationError
 from rbplatform.vocabulary import UnknownAtomError
 
@@ -60,3 +61,21 @@ def test_sequence_translator() -> None:
     with pytest.raises(TranslationError) as err:
         translator.translate("visit the red cell, then the moon", vocabulary)
     assert err.value.word == "moon"
+
+
+def test_the_tour_bolt_plugin_is_selected_by_configuration() -> None:
+    """A spec's ``plugin`` (or ``bolt.plugin``) picks an ``rbplatform.bolts`` entry point: this one."""
+    from rbplatform.bolt_specs import BoltContext, build_bolts
+    from rbplatform.bolt_tables import run_trace
+
+    config = {
+        "plugin": "tour",
+        "reward_mode": "on_accept",
+        "specs": [{"name": "t", "visit": ["blue", "red"]}],
+    }
+    (bolt,) = build_bolts(config, BoltContext("corridor"))
+    assert bolt.name == "t" and bolt.mode == "on_accept" and bolt.atoms == ("at_blue", "at_red")
+    assert run_trace(bolt, [{"at_red"}, {"at_blue"}, set(), {"at_red"}]).returns == (1.0,)
+    assert run_trace(bolt, [{"at_red"}, {"at_blue"}]).returns == (0.0,)
+    with pytest.raises(BoltError, match=r"bolt 't' \(bolt.specs\[0\]\): visit must be a non-empty list"):
+        build_bolts({"specs": [{"name": "t", "plugin": "tour", "visit": "red"}]}, BoltContext("corridor"))
