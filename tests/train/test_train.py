@@ -136,11 +136,12 @@ def _wait_for_checkpoint(path: Path, proc: subprocess.Popen, update: int, timeou
 
 @pytest.mark.slow
 def test_killed_run_resumes_into_the_same_mlflow_run(store, tmp_path):
+    """From the template plugin's own preset (its configs found through rbplatform.configs)."""
     out = tmp_path / "run"
     args = [
         RBP_TRAIN,
-        *CORRIDOR,
-        STEP_BACK,
+        "experiment=corridor_back",
+        "progress=false",
         f"logger.tracking_uri={store}",
         f"hydra.run.dir={out}",
         "algo.total_frames=5120000",
@@ -157,7 +158,7 @@ def test_killed_run_resumes_into_the_same_mlflow_run(store, tmp_path):
         proc.send_signal(signal.SIGKILL)
         proc.wait()
     state = torch.load(last, weights_only=False)
-    client, r = only_run(store)
+    client, r = only_run(store, "corridor_back")
     assert r.info.status == "RUNNING"  # killed: nobody closed it
     logged = _steps(client, r.info.run_id, "train/fps")
     # MLflow has every batch up to the checkpoint, except those a kill between the checkpoint's save and
@@ -176,7 +177,7 @@ def test_killed_run_resumes_into_the_same_mlflow_run(store, tmp_path):
     )
     assert done.returncode == 0, done.stderr
     assert "(resumed)" in done.stdout
-    client, r = only_run(store)  # still one run
+    client, r = only_run(store, "corridor_back")  # still one run
     assert r.info.status == "FINISHED"
     steps = _steps(client, r.info.run_id, "train/fps")
     assert steps == [512 * (i + 1) for i in range(final // 512)]  # no gap, no duplicate
@@ -228,15 +229,19 @@ def test_evaluation_observes_bolts_the_policy_was_not_trained_with(make_cfg, tmp
 
 
 @pytest.mark.slow
-def test_sweep_groups_runs_under_a_parent(store, tmp_path):
+def test_a_joblib_sweep_groups_runs_under_a_parent(store, tmp_path):
+    """Two jobs in joblib's worker processes, each composing the template plugin's preset."""
     done = subprocess.run(
         [
             RBP_TRAIN,
             "-m",
-            *CORRIDOR,
+            "experiment=corridor_back",
+            "progress=false",
             "algo.total_frames=1024",
             "eval.episodes=0",
             "seed=1,2",
+            "hydra/launcher=joblib",
+            "hydra.launcher.n_jobs=2",
             f"logger.tracking_uri={store}",
             f"hydra.sweep.dir={tmp_path / 'sweep'}",
         ],
@@ -248,7 +253,7 @@ def test_sweep_groups_runs_under_a_parent(store, tmp_path):
     )
     assert done.returncode == 0, done.stderr
     client = MlflowClient(store)
-    exp = client.get_experiment_by_name("rbplatform")
+    exp = client.get_experiment_by_name("corridor_back")
     runs = client.search_runs([exp.experiment_id])
     parents = [r for r in runs if r.data.tags.get("rbp.role") == "sweep"]
     children = [r for r in runs if r.data.tags.get("rbp.role") != "sweep"]
@@ -258,6 +263,10 @@ def test_sweep_groups_runs_under_a_parent(store, tmp_path):
         assert child.data.tags["mlflow.parentRunId"] == parents[0].info.run_id
         assert child.data.tags["rbp.sweep"] == parents[0].data.tags["rbp.sweep"]
         assert child.info.status == "FINISHED"
+        assert (child.data.params["env.plugin"], child.data.params["bolt.specs.0.name"]) == (
+            "corridor",
+            "back",
+        )
 
 
 BAD_CONFIGS = [

@@ -4,30 +4,20 @@ from __future__ import annotations
 
 from typing import ClassVar
 
+import pytest
+
 from rbplatform.testing import TranslatorContract
 from rbplatform.vocabulary import ObjectVocabulary
-
-# the BabyAI domain built from the contract alone, as in conftest.py: this plugin's tests need no other plugin
-BABYAI = ObjectVocabulary(
-    name="babyai",
-    colors=("red", "green", "blue", "purple", "yellow", "grey"),
-    types=("ball", "box", "key", "door", "object"),
-    locations=("left", "right", "front", "behind"),
-    templates={
-        "at": "at_{0}",
-        "carrying": "carrying_{0}",
-        "open": "open_{0}",
-        "next_to": "{0}_next_to_{1}",
-        "picked_up": "picked_up_{0}",
-        "opened": "opened_{0}",
-        "put_next_to": "put_{0}_next_to_{1}",
-    },
-)
 
 
 class TestCfgTranslator(TranslatorContract):
     plugin = "cfg"
-    vocabulary = BABYAI
+
+    @pytest.fixture(scope="class")
+    def domain(self, babyai: ObjectVocabulary) -> ObjectVocabulary:
+        """The BabyAI domain of conftest.py, built from the contract alone: no other plugin is needed."""
+        return babyai
+
     sentences = (
         ("go to the red ball", "F at_red_ball"),
         ("open the door on your left", "F opened_door_left"),

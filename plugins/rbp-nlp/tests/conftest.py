@@ -10,7 +10,8 @@ import torch
 
 torch.set_num_threads(1)  # one thread per process: two threads on two shared cores are slower
 
-SHARED_MODELS = Path(__file__).resolve().parents[3] / ".." / "shared" / "models" / "stanza-en"
+SHARED = Path(__file__).resolve().parents[3] / ".." / "shared"
+SHARED_MODELS = SHARED / "models" / "stanza-en"
 
 
 def model_dir() -> Path | None:
@@ -57,3 +58,12 @@ def babyai():
     from rbp_babyai.vocabulary import VOCABULARY
 
     return VOCABULARY
+
+
+@pytest.fixture(scope="session")
+def cleanup() -> Path:
+    """The CleanUp World sentences of ../shared/data/nl2ltl (the test skips where they are not beside us)."""
+    path = SHARED / "data" / "nl2ltl" / "gopalan18_cleanup_human.jsonl"
+    if not path.is_file():
+        pytest.skip("../shared/data/nl2ltl is not beside the project")
+    return path

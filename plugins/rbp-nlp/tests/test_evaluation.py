@@ -9,15 +9,6 @@ import pytest
 
 from rbplatform.translator_eval import Example, evaluate_translator
 
-CLEANUP = (
-    Path(__file__).resolve().parents[3]
-    / ".."
-    / "shared"
-    / "data"
-    / "nl2ltl"
-    / "gopalan18_cleanup_human.jsonl"
-)
-
 
 def test_babyai_missions_of_every_level(translator, babyai):
     from rbp_babyai.dataset import babyai_levels, build
@@ -43,11 +34,10 @@ def test_bolt_sentences_that_name_babyai_fluents(translator, babyai):
 CLEANUP_VOCABULARY = Path(__file__).resolve().parents[1] / "eval" / "cleanup_vocabulary.json"
 
 
-@pytest.mark.skipif(not CLEANUP.is_file(), reason="../shared/data/nl2ltl is not beside the project")
-def test_cleanup_world_sample(translator):
+def test_cleanup_world_sample(translator, cleanup):
     from rbplatform.vocabulary import Vocabulary
 
-    rows = [json.loads(line) for line in CLEANUP.read_text().splitlines() if line.strip()]
+    rows = [json.loads(line) for line in cleanup.read_text().splitlines() if line.strip()]
     sample = rows[::12]  # 72 human-written commands, every gold pattern; no training on any of them
     examples = [Example(r["nl"], r["ltl_std"]) for r in sample]
     report = evaluate_translator(translator, examples, Vocabulary.from_file(CLEANUP_VOCABULARY))

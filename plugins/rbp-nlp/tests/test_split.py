@@ -6,17 +6,7 @@ import importlib.util
 import json
 from pathlib import Path
 
-import pytest
-
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "nl2ltl_to_eval.py"
-CLEANUP = (
-    Path(__file__).resolve().parents[3]
-    / ".."
-    / "shared"
-    / "data"
-    / "nl2ltl"
-    / "gopalan18_cleanup_human.jsonl"
-)
 
 
 def _script():
@@ -34,13 +24,12 @@ def test_colour_variants_fall_on_the_same_side():
         assert len(sides) == 1
 
 
-@pytest.mark.skipif(not CLEANUP.is_file(), reason="../shared/data/nl2ltl is not beside the project")
-def test_the_cleanup_split_is_the_documented_one(tmp_path):
+def test_the_cleanup_split_is_the_documented_one(tmp_path, cleanup):
     split = _script()
     parts = {}
     for name in ("dev", "heldout", "all"):
         out = tmp_path / f"{name}.jsonl"
-        split.main([str(CLEANUP), "--out", str(out), "--split", name])
+        split.main([str(cleanup), "--out", str(out), "--split", name])
         parts[name] = [json.loads(line) for line in out.read_text().splitlines()]
     assert (len(parts["dev"]), len(parts["heldout"]), len(parts["all"])) == (647, 210, 857)
     assert {r["id"] for r in parts["dev"]} | {r["id"] for r in parts["heldout"]} == {
