@@ -17,9 +17,9 @@ defaults:
 
 seed: 0
 device: cpu
-threads: 1          # torch threads per process; 2 threads on 2 cores made collection far slower
-update_threads: auto  # torch threads for advantages and minibatch updates (256 frames a pass: 2 threads
-                      # are faster there); auto: the usable cores shared by parallel sweep jobs, at most 2
+threads: 1          # torch threads per process (collection; why 1: docs/benchmarks.md)
+update_threads: auto  # torch threads for advantages and minibatch updates; auto: the usable cores shared
+                      # by parallel sweep jobs, at most 2
 progress: true      # the tqdm bar (frames, fps, success, bolt satisfaction)
 resume: null        # a checkpoint file or a run's output folder: continue it, in the same MLflow run
 

@@ -33,10 +33,15 @@ class FluentExtractor(Protocol):
 
 
 class FluentExtractorFactory(Protocol):
-    """The object a ``rbplatform.fluents`` entry point names: build an extractor for some atoms."""
+    """The object a ``rbplatform.fluents`` entry point names: build an extractor for some atoms.
+
+    It may also have ``can_satisfy(atoms) -> Callable[[env], bool] | None``: a check, called on each freshly
+    reset sub-environment, of whether its level can satisfy a bolt over ``atoms`` at all (None: every level
+    can); training then reports satisfaction over the possible episodes (:mod:`rbplatform.presence`).
+    """
 
     def __call__(self, atoms: Sequence[str]) -> FluentExtractor: ...
 
     def vocabulary(self) -> Vocabulary:
-        """The domain's propositions, for translators and for error messages."""
+        """The domain's propositions and their English, for translators, explanations and error messages."""
         ...

@@ -92,7 +92,7 @@ class BoltTransform(Transform):
         return out
 
     def inv(self, tensordict: TensorDictBase) -> TensorDictBase:
-        """Nothing to invert. The input is passed on as is (``Transform.inv`` would copy it, ~30 µs a step);
+        """Nothing to invert. The input is passed on as is (``Transform.inv`` would copy it at every step);
         it is copied only when ``TransformedEnv`` is about to edit it (partial steps)."""
         if "_step" in tensordict.keys():  # noqa: SIM118 (a TensorDict has no __contains__)
             return tensordict.clone(False)
