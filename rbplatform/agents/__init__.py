@@ -12,6 +12,6 @@ returned pair of torchrl modules reads observation keys from a tensordict and wr
 torch.Size([2])
 """
 
-from rbplatform.agents.base import AUTOMATON_KEY, ActorCritic, build_actor_critic
+from rbplatform.agents.base import ActorCritic, build_actor_critic
 
-__all__ = ["AUTOMATON_KEY", "ActorCritic", "build_actor_critic"]
+__all__ = ["ActorCritic", "build_actor_critic"]

@@ -16,7 +16,6 @@ from torch import nn
 from torchrl.data import Composite, TensorSpec
 
 from rbplatform.agents.base import (
-    AUTOMATON_KEY,
     ActorCritic,
     AgentError,
     Memory,
@@ -25,6 +24,7 @@ from rbplatform.agents.base import (
     init_linear,
     num_actions,
 )
+from rbplatform.keys import AUTOMATON_ONEHOT, IMAGE, MISSION
 
 # minigrid's image channels: object type (0-10), colour (0-5), state (0-2); one table for all three
 _CELL_VALUES = 16
@@ -191,7 +191,7 @@ class BabyAINetwork(nn.Module):
 
 def vocabulary_size(observation_spec: Composite, default: int | None) -> int:
     """Instruction vocabulary size: the mission spec's upper bound + 1, else ``default``."""
-    spec = observation_spec["mission"]
+    spec = observation_spec[MISSION]
     high = getattr(getattr(spec, "space", None), "high", None)
     if high is not None:
         return int(torch.as_tensor(high).max()) + 1
@@ -220,7 +220,7 @@ def make_babyai_agent(
 
     ``memory > 0``: a GRU state of that size after the embedding, as the BabyAI agents' memory.
     """
-    missing = [k for k in ("image", "mission") if k not in observation_spec]
+    missing = [k for k in (IMAGE, MISSION) if k not in observation_spec]
     if missing:
         raise AgentError(
             f"the babyai agent needs observation keys {missing} that this environment lacks "
@@ -239,5 +239,5 @@ def make_babyai_agent(
         embedding_dim=embedding_dim,
         memory=memory,
     )
-    in_keys = ["image", "mission"] + ([AUTOMATON_KEY] if a_dim else [])
+    in_keys = [IMAGE, MISSION] + ([AUTOMATON_ONEHOT] if a_dim else [])
     return build_actor_critic(network, in_keys, action_spec, memory=memory)

@@ -17,10 +17,7 @@ from torchrl.envs import Compose, EnvBase, InitTracker, TensorDictPrimer, Transf
 from torchrl.modules import ProbabilisticActor, ValueOperator
 
 from rbplatform.errors import RbpError
-
-AUTOMATON_KEY = "automaton_onehot"
-MEMORY_KEY = "recurrent_state"  # a recurrent agent's state before this step's observation
-INIT_KEY = "is_init"  # torchrl's InitTracker: True on the first step of an episode
+from rbplatform.keys import AUTOMATON_ONEHOT, IS_INIT, RECURRENT_STATE
 
 
 class AgentError(RbpError):
@@ -59,7 +56,7 @@ def with_memory(env: EnvBase, memory: int) -> EnvBase:
     """``env`` carrying a recurrent state of ``memory`` floats (zeros at each reset) and ``is_init``."""
     if not memory:
         return env
-    primer = TensorDictPrimer({MEMORY_KEY: Unbounded(shape=(memory,))}, expand_specs=True)
+    primer = TensorDictPrimer({RECURRENT_STATE: Unbounded(shape=(memory,))}, expand_specs=True)
     return TransformedEnv(env, Compose(InitTracker(), primer))
 
 
@@ -183,7 +180,7 @@ class Sampler(TensorDictModuleBase):
         self.in_keys = list(in_keys)
         self.memory = memory
         self.log_prob_key = log_prob_key
-        self.out_keys = ["logits", "action", log_prob_key] + ([("next", MEMORY_KEY)] if memory else [])
+        self.out_keys = ["logits", "action", log_prob_key] + ([("next", RECURRENT_STATE)] if memory else [])
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         outputs = self.shared(*(tensordict.get(key) for key in self.in_keys))
@@ -198,7 +195,7 @@ class Sampler(TensorDictModuleBase):
         tensordict.set("action", action)
         tensordict.set(self.log_prob_key, log_pmf.gather(-1, action.unsqueeze(-1)).squeeze(-1))
         if self.memory:
-            tensordict.set(("next", MEMORY_KEY), outputs[2])
+            tensordict.set(("next", RECURRENT_STATE), outputs[2])
         return tensordict
 
 
@@ -210,11 +207,11 @@ def build_actor_critic(
     With ``memory``, the network also reads ``recurrent_state`` and ``is_init`` (after ``in_keys``) and
     returns the next state third, which the policy writes to ``("next", "recurrent_state")``.
     """
-    in_keys = list(in_keys) + ([MEMORY_KEY, INIT_KEY] if memory else [])
+    in_keys = list(in_keys) + ([RECURRENT_STATE, IS_INIT] if memory else [])
     shared = SharedForward(network)
     if memory:
         logits = TensorDictModule(
-            _Head(shared, (0, 2)), in_keys=in_keys, out_keys=["logits", ("next", MEMORY_KEY)]
+            _Head(shared, (0, 2)), in_keys=in_keys, out_keys=["logits", ("next", RECURRENT_STATE)]
         )
     else:
         logits = TensorDictModule(_Head(shared, 0), in_keys=in_keys, out_keys=["logits"])
@@ -244,9 +241,9 @@ def num_actions(action_spec: TensorSpec) -> int:
 
 def automaton_size(observation_spec: Composite) -> int:
     """Width of the bolts' automaton one-hot (0 for an environment without bolts)."""
-    if AUTOMATON_KEY not in observation_spec:
+    if AUTOMATON_ONEHOT not in observation_spec:
         return 0
-    return int(observation_spec[AUTOMATON_KEY].shape[-1])
+    return int(observation_spec[AUTOMATON_ONEHOT].shape[-1])
 
 
 def init_linear(module: nn.Module) -> None:

@@ -19,7 +19,6 @@ from torchrl.data import Composite, TensorSpec
 
 from rbplatform.agents.babyai import InstructionGRU, vocabulary_size
 from rbplatform.agents.base import (
-    AUTOMATON_KEY,
     ActorCritic,
     AgentError,
     automaton_size,
@@ -27,6 +26,7 @@ from rbplatform.agents.base import (
     init_linear,
     num_actions,
 )
+from rbplatform.keys import AUTOMATON_ONEHOT, IMAGE, MISSION
 
 
 class SpanningConv2d(nn.Conv2d):
@@ -111,14 +111,14 @@ def make_minigrid_agent(
     vocab_size: int | None = None,
 ) -> ActorCritic:
     """MiniGrid-baseline CNN actor-critic over ``image`` (+ ``mission`` if ``text``, + the automaton)."""
-    needed = ["image"] + (["mission"] if text else [])
+    needed = [IMAGE] + ([MISSION] if text else [])
     missing = [k for k in needed if k not in observation_spec]
     if missing:
         raise AgentError(
             f"the minigrid agent needs observation keys {missing} that this environment lacks "
             f"(it has {sorted(map(str, observation_spec.keys()))}); try agent=mlp"
         )
-    image_shape = observation_spec["image"].shape[-3:]
+    image_shape = observation_spec[IMAGE].shape[-3:]
     if len(image_shape) != 3 or image_shape[-1] != 3:
         raise AgentError(f"the minigrid agent needs an image of shape [H, W, 3], got {list(image_shape)}")
     a_dim = automaton_size(observation_spec)
@@ -131,5 +131,5 @@ def make_minigrid_agent(
         text_dim=text_dim,
         head_hidden=head_hidden,
     )
-    in_keys = ["image"] + (["mission"] if text else []) + ([AUTOMATON_KEY] if a_dim else [])
+    in_keys = [IMAGE] + ([MISSION] if text else []) + ([AUTOMATON_ONEHOT] if a_dim else [])
     return build_actor_critic(network, in_keys, action_spec)

@@ -51,13 +51,13 @@ from torchrl.data import (
 
 from rbplatform import keys
 from rbplatform.agents.base import (
-    AUTOMATON_KEY,
     ActorCritic,
     AgentError,
     build_actor_critic,
     init_linear,
     num_actions,
 )
+from rbplatform.keys import AUTOMATON_ONEHOT
 
 log = logging.getLogger(__name__)
 
@@ -263,17 +263,17 @@ def make_mlp_agent(
         unknown = [k for k in read if k not in observation_spec]
         if unknown:
             raise AgentError(f"mlp agent: unknown observation keys {unknown} (the env has {available})")
-        odd = [k for k in read if not_an_input(k) and k != AUTOMATON_KEY]
+        odd = [k for k in read if not_an_input(k) and k != AUTOMATON_ONEHOT]
         if odd:
             warnings.warn(
                 f"mlp agent: in_keys names {odd}, which the environment or the bolts write besides "
-                f"observations (agents read the automaton through {AUTOMATON_KEY!r} only)",
+                f"observations (agents read the automaton through {AUTOMATON_ONEHOT!r} only)",
                 stacklevel=2,
             )
     else:
         read = [k for k in available if not not_an_input(k)]
-    if AUTOMATON_KEY in observation_spec and AUTOMATON_KEY not in read:
-        read.append(AUTOMATON_KEY)
+    if AUTOMATON_ONEHOT in observation_spec and AUTOMATON_ONEHOT not in read:
+        read.append(AUTOMATON_ONEHOT)
     if not read:
         raise AgentError(f"mlp agent: nothing to read: the env has only {available}")
     not_read = sorted(as_float - set(read))

@@ -69,10 +69,12 @@ class Evaluation:
         keys += [f"bolt_{n}_satisfaction" for n in self.bolt_names]
         keys += [f"bolt_{n}_satisfaction_possible" for n in self.bolt_names]
         observed = {f"bolt_{n}_satisfaction" for n in self.bolt_names[self.own_bolts :]}
-        for k in (k for k in keys if k in m):
+        shown = [k for k in keys if k in m]
+        width = max(map(len, shown))
+        for k in shown:
             tag = " (observed)" if k.removesuffix("_possible") in observed else ""
             lines.append(
-                f"  {k:<32} {m[k]:.3f}  [95% CI {m[k + '_ci_low']:.3f}, {m[k + '_ci_high']:.3f}]{tag}"
+                f"  {k:<{width}} {m[k]:.3f}  [95% CI {m[k + '_ci_low']:.3f}, {m[k + '_ci_high']:.3f}]{tag}"
             )
         return "\n".join(lines)
 

@@ -291,7 +291,8 @@ def test_memory_unrolled_over_chunks_recomputes_what_the_collector_sampled(make_
     from torchrl.collectors import Collector
     from torchrl.envs.utils import ExplorationType
 
-    from rbplatform.agents.base import MEMORY_KEY, unrolled
+    from rbplatform.agents.base import unrolled
+    from rbplatform.keys import RECURRENT_STATE
     from rbplatform.train.config import resolve
     from rbplatform.train.setup import build_agent, build_setup
 
@@ -314,14 +315,14 @@ def test_memory_unrolled_over_chunks_recomputes_what_the_collector_sampled(make_
     collector.shutdown()
     init = data["is_init"].squeeze(-1)
     assert init[:, 1:].any()  # episodes started inside the batch (max_steps=7)
-    assert (data[MEMORY_KEY][init] == 0).all() and data[MEMORY_KEY][~init].abs().sum() > 0
+    assert (data[RECURRENT_STATE][init] == 0).all() and data[RECURRENT_STATE][~init].abs().sum() > 0
     chunks = data.reshape(-1, 6)  # 4 chunks of 6 consecutive frames per env
     with unrolled(agent.network):
         dist = agent.policy.get_dist(chunks.clone())
     assert torch.allclose(dist.log_prob(chunks["action"]), chunks["action_log_prob"], atol=1e-5)
     # and the unroll really carries the state: from zeros at every chunk start the result differs
     zeroed = chunks.clone()
-    zeroed[MEMORY_KEY] = torch.zeros_like(zeroed[MEMORY_KEY])
+    zeroed[RECURRENT_STATE] = torch.zeros_like(zeroed[RECURRENT_STATE])
     with unrolled(agent.network):
         other = agent.policy.get_dist(zeroed).log_prob(chunks["action"])
     assert not torch.allclose(other, chunks["action_log_prob"], atol=1e-5)

@@ -22,6 +22,7 @@ from torchrl.envs import EnvBase
 
 from rbplatform.errors import RbpError
 from rbplatform.fluents import FluentExtractor
+from rbplatform.keys import FLUENTS, SUCCESS  # the keys of the environment contract
 
 COLOURS = ("red", "green", "blue", "yellow")
 
@@ -57,8 +58,8 @@ class CorridorEnv(EnvBase):
         obs = {"position": Categorical(length, shape=n, dtype=torch.int64, device=device)}
         if self.extractors:
             k = len(self.extractors[0].atoms)
-            obs["fluents"] = Binary(n=k, shape=(*n, k), dtype=torch.bool, device=device)
-        obs["success"] = Binary(n=1, shape=(*n, 1), dtype=torch.bool, device=device)
+            obs[FLUENTS] = Binary(n=k, shape=(*n, k), dtype=torch.bool, device=device)
+        obs[SUCCESS] = Binary(n=1, shape=(*n, 1), dtype=torch.bool, device=device)
         self.observation_spec = Composite(obs, shape=n)
         self.action_spec = Categorical(2, shape=n, dtype=torch.int64, device=device)
         self.reward_spec = Unbounded(shape=(*n, 1), device=device)
@@ -68,7 +69,7 @@ class CorridorEnv(EnvBase):
     def _observation(self, fluent_rows: list[np.ndarray]) -> dict[str, torch.Tensor]:
         obs = {"position": torch.tensor([c.position for c in self.corridors], device=self.device)}
         if self.extractors:
-            obs["fluents"] = torch.as_tensor(np.stack(fluent_rows), device=self.device)
+            obs[FLUENTS] = torch.as_tensor(np.stack(fluent_rows), device=self.device)
         return obs
 
     def _reset(self, tensordict: TensorDictBase | None, **kwargs) -> TensorDictBase:
@@ -84,7 +85,7 @@ class CorridorEnv(EnvBase):
             k = len(self.extractors[0].atoms)
             rows = [r if r is not None else np.zeros(k, dtype=bool) for r in rows]
         obs = self._observation(rows)
-        obs["success"] = torch.zeros((*self.batch_size, 1), dtype=torch.bool)
+        obs[SUCCESS] = torch.zeros((*self.batch_size, 1), dtype=torch.bool)
         done = torch.zeros((*self.batch_size, 1), dtype=torch.bool, device=self.device)
         flags = {"done": done, "terminated": done.clone(), "truncated": done.clone()}
         return TensorDict({**obs, **flags}, self.batch_size)
@@ -102,7 +103,7 @@ class CorridorEnv(EnvBase):
         at_end = torch.tensor([c.position == c.length - 1 for c in self.corridors]).unsqueeze(-1)
         truncated = (self.steps >= self.max_steps).unsqueeze(-1) & ~at_end
         obs = self._observation(rows)
-        obs["success"] = at_end
+        obs[SUCCESS] = at_end
         return TensorDict(
             {
                 **obs,
