@@ -106,7 +106,7 @@ def _error(text: str, exc: UnexpectedToken) -> TranslationError:
     expected = expected_words(exc.interactive_parser.accepts() if exc.interactive_parser else exc.expected)
     if token.type == "$END":
         end = len(text.rstrip())
-        return TranslationError(f"the sentence ends too early: expected {expected}", text, (end, end + 1))
+        return TranslationError(f"the sentence ends too early: expected {expected}", text, (end, end))
     span = (token.start_pos, token.end_pos)
     if token.type == UNKNOWN:
         reason = f"{token.value!r} is not a word of the Baby Language; expected {expected}"

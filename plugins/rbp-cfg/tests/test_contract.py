@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from typing import ClassVar
-
 import pytest
 
 from rbplatform.testing import TranslatorContract
@@ -37,8 +35,3 @@ class TestCfgTranslator(TranslatorContract):
         "go to the redball",
         "go to a ball and open a door and open a door",
     )
-    # a sentence that ends too early gets the span (len(text), len(text) + 1), one past the text
-    known_failures: ClassVar = {
-        f"test_junk_gives_a_translation_or_a_translation_error[{text!r}]": "span past the end of the text"
-        for text in ("go to", "GO TO THE")
-    }

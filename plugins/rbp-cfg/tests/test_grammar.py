@@ -86,7 +86,7 @@ def errors(sentence: str) -> TranslationError:
         ),
         (
             "go to the",
-            (9, 10),
+            (9, 9),  # the empty span at the end of the text
             "the sentence ends too early: expected a colour (red, green, blue, purple, yellow, "
             "grey), ball, box, key, object or door",
         ),
