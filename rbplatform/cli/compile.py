@@ -1,7 +1,7 @@
 """``rbp compile``: a formula to its minimal DFA, as JSON, DOT, SVG or text.
 
 ``rbp compile -`` reads one formula per line from standard input and writes one JSON object per line; a
-line that fails gives ``{"formula": ..., "error": ...}`` and the others go on.
+line that fails gives ``{"formula": ..., "error": ...}`` and the others go on (exit status 1 if any failed).
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from rbplatform.cli.domain import add_domain_arguments, chosen_vocabulary
+from rbplatform.cli.streams import internal_error, tolerate_undecodable
 from rbplatform.errors import RbpError
 
 HELP = "compile an LTLf/LDLf formula to its minimal DFA (json, dot, svg or text)"
@@ -83,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
 def _run_lines(args: argparse.Namespace) -> int:
     sink = args.out.open("w") if args.out else sys.stdout
     failed = 0
+    tolerate_undecodable(sys.stdin)
     try:
         for line in sys.stdin:
             text = line.strip()
@@ -93,6 +95,9 @@ def _run_lines(args: argparse.Namespace) -> int:
             except RbpError as exc:
                 failed += 1
                 record = {"formula": text, "error": str(exc)}
+            except Exception as exc:  # a bug: report it on this line and go on with the next
+                failed += 1
+                record = {"formula": text, "error": internal_error(exc)}
             sink.write(json.dumps(record) + "\n")
             sink.flush()
     finally:

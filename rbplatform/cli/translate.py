@@ -9,6 +9,7 @@ from typing import TextIO
 
 from rbplatform import plugins
 from rbplatform.cli.domain import add_domain_arguments, chosen_vocabulary, sole_fluents_vocabulary
+from rbplatform.cli.streams import internal_error, tolerate_undecodable
 from rbplatform.errors import RbpError
 from rbplatform.translate import Translation, Translator
 from rbplatform.vocabulary import Vocabulary
@@ -47,7 +48,8 @@ def render_text(t: Translation) -> str:
 
 
 def translate_stream(translator: Translator, vocabulary: Vocabulary, lines: TextIO, out: TextIO) -> int:
-    """One JSON object per non-blank input line; a sentence that fails gives ``{"text", "error"}``."""
+    """One JSON object per non-blank input line; a sentence that fails gives ``{"text", "error"}`` and the
+    stream goes on. Returns how many failed."""
     failed = 0
     for raw in lines:
         text = raw.rstrip("\n")
@@ -58,9 +60,27 @@ def translate_stream(translator: Translator, vocabulary: Vocabulary, lines: Text
         except RbpError as exc:
             failed += 1
             row = {"text": text, "error": str(exc)}
-        out.write(json.dumps(row, ensure_ascii=False) + "\n")
+        except Exception as exc:  # a bug in the translator: report it on this line and go on with the next
+            failed += 1
+            row = {"text": text, "error": internal_error(exc)}
+        out.write(_json_line(row, getattr(out, "encoding", None) or "utf-8") + "\n")
         out.flush()
     return failed
+
+
+# characters that str.splitlines() and many JSON-lines readers take for line breaks; json.dumps escapes the
+# others (control characters) and writes these raw, inside strings, where their escapes mean the same
+_LINE_BREAKS = str.maketrans({"\x85": "\\u0085", "\u2028": "\\u2028", "\u2029": "\\u2029"})
+
+
+def _json_line(row: dict, encoding: str) -> str:
+    """``row`` as one line of JSON, readable text where ``encoding`` can write it."""
+    line = json.dumps(row, ensure_ascii=False).translate(_LINE_BREAKS)
+    try:
+        line.encode(encoding)
+    except UnicodeEncodeError:  # e.g. lone surrogates from undecodable input bytes: write them escaped
+        line = json.dumps(row)
+    return line
 
 
 def run(args: argparse.Namespace) -> int:
@@ -69,8 +89,8 @@ def run(args: argparse.Namespace) -> int:
     if args.sentence == "-":
         if args.format == "text":
             raise RbpError("reading sentences from standard input writes JSON lines; drop --format text")
-        translate_stream(translator, vocabulary, sys.stdin, sys.stdout)
-        return 0
+        tolerate_undecodable(sys.stdin)
+        return 1 if translate_stream(translator, vocabulary, sys.stdin, sys.stdout) else 0
     translation = translator.translate(args.sentence, vocabulary)
     if args.format == "json":
         print(json.dumps(translation.as_dict(), ensure_ascii=False))

@@ -12,7 +12,7 @@ True
 from .compiler import DEFAULT_MAX_STATES, AtomsError, TooManyStatesError, compile_dfa
 from .dfa import DFA, MAX_DENSE_ENTRIES, DenseTableError, pack_valuations
 from .equivalence import UndecidedError, distinguishing_trace, equivalent, shortest_difference
-from .parser import FormulaSyntaxError, parse
+from .parser import FormulaSyntaxError, FormulaTooDeepError, parse
 from .products import DFAStack, common_atoms, product, product_states, stack
 from .semantics import evaluate, evaluate_prefixes
 from .syntax import Formula, Regex, nnf, simplify
@@ -26,6 +26,7 @@ __all__ = [
     "DenseTableError",
     "Formula",
     "FormulaSyntaxError",
+    "FormulaTooDeepError",
     "Regex",
     "TooManyStatesError",
     "UndecidedError",

@@ -1,7 +1,8 @@
 """Text to :class:`~rbplatform.logic.syntax.Formula`: the lark grammar ``ltlf.lark`` and its transformer.
 
 Errors are :class:`FormulaSyntaxError`: the column, the line with a caret under the offending text, and what
-the parser expected there — never a lark traceback.
+the parser expected there — never a lark traceback. Formulas nest at most :data:`MAX_DEPTH` operators deep:
+the transformer, the printer and the compiler recurse on the tree.
 """
 
 from __future__ import annotations
@@ -44,6 +45,10 @@ class FormulaSyntaxError(RbpError):
         super().__init__(f"{problem} at column {column}\n  {text}\n  {caret}")
 
 
+class FormulaTooDeepError(FormulaSyntaxError):
+    """A formula nested more than :data:`MAX_DEPTH` operators deep."""
+
+
 @functools.cache
 def _parser() -> Lark:
     import gc
@@ -69,6 +74,10 @@ def _describe(token_type: str, parser: Lark) -> str:
 
 
 _REGEX_ONLY = frozenset({"PLUS", "SEMICOLON", "STAR", "QMARK"})
+
+# operators on one path from the root; F(a1 & F(a2 & ... F a64)) is 127 deep. Python's recursion limit (1000
+# frames) must leave room for the transformer (2 frames a level), the printer and the caller's own frames
+MAX_DEPTH = 128
 
 
 def _expected(names: set[str], parser: Lark) -> str:
@@ -122,6 +131,8 @@ def parse(text: str) -> s.Formula:
         raise FormulaSyntaxError(
             flat, col, f"unexpected end of formula; expected {_expected(set(exc.expected), parser)}"
         ) from None
+    if len(flat) > MAX_DEPTH:  # every level takes at least one character
+        _check_depth(tree, flat)
     try:
         result = _ToAst(flat).transform(tree)
     except lark.exceptions.VisitError as exc:
@@ -133,6 +144,18 @@ def parse(text: str) -> s.Formula:
             flat, result.column, f"a regular expression ({result.what}) outside <...> or [...]", result.width
         )
     return result
+
+
+def _check_depth(tree: lark.Tree, text: str) -> None:
+    """Raise :class:`FormulaTooDeepError` where the tree gets deeper than :data:`MAX_DEPTH` (no recursion)."""
+    stack = [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_DEPTH and node.data != "name":
+            raise FormulaTooDeepError(
+                text, _col(node.meta), f"formula nested too deeply: more than {MAX_DEPTH} levels of operators"
+            )
+        stack.extend((child, depth + 1) for child in reversed(node.children) if isinstance(child, lark.Tree))
 
 
 class _Re:

@@ -363,10 +363,13 @@ def _nnf(f: Formula, neg: bool, memo: dict) -> Formula:
         a, b = (_nnf(x, neg, memo) for x in args)
         out = Formula((OR if op == AND else AND) if neg else op, (a, b))
     elif op == IMPLIES:  # a -> b == !a | b
-        out = _nnf(Or(Not(args[0]), args[1]), neg, memo)
-    elif op == EQUIV:  # a <-> b == (a -> b) & (b -> a)
+        a, b = _nnf(args[0], not neg, memo), _nnf(args[1], neg, memo)
+        out = Formula(AND if neg else OR, (a, b))
+    elif op == EQUIV:  # a <-> b == (a -> b) & (b -> a), expanded here: one frame a level in deep nests
         a, b = args
-        out = _nnf(And(Implies(a, b), Implies(b, a)), neg, memo)
+        pa, na, pb, nb = _nnf(a, False, memo), _nnf(a, True, memo), _nnf(b, False, memo), _nnf(b, True, memo)
+        # (a & !b) | (b & !a) when negated, else (!a | b) & (!b | a)
+        out = Or(And(pa, nb), And(pb, na)) if neg else And(Or(na, pb), Or(nb, pa))
     elif op in (NEXT, WEAK_NEXT, EVENTUALLY, ALWAYS):
         dual = {NEXT: WEAK_NEXT, WEAK_NEXT: NEXT, EVENTUALLY: ALWAYS, ALWAYS: EVENTUALLY}
         out = Formula(dual[op] if neg else op, (_nnf(args[0], neg, memo),))

@@ -85,7 +85,7 @@ def test_vocabulary_file(tmp_path, capsys):
 
 def test_stream_from_stdin_goes_on_after_a_failure(monkeypatch, capsys):
     monkeypatch.setattr(sys, "stdin", io.StringIO("go to a box\n\nfetch it\nopen the door on your left\n"))
-    assert main(["translate", "-", "--translator", "cfg", *BABYAI]) == 0
+    assert main(["translate", "-", "--translator", "cfg", *BABYAI]) == 1  # one sentence failed
     rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert [r["text"] for r in rows] == ["go to a box", "fetch it", "open the door on your left"]
     assert parse(rows[0]["formula"]) is parse("F at_box")
@@ -104,8 +104,9 @@ def test_stream_through_a_real_pipe():
         input="go to a key and open a door\npick up\n",
         capture_output=True,
         text=True,
-        check=True,
+        check=False,
     )
+    assert proc.returncode == 1 and proc.stderr == ""  # a sentence failed: status 1, as rbp compile -
     rows = [json.loads(line) for line in proc.stdout.splitlines()]
     assert parse(rows[0]["formula"]) is parse("F at_key & F opened_door")
     assert rows[1]["text"] == "pick up" and rows[1]["error"].startswith("the sentence ends too early")

@@ -4,7 +4,8 @@ Constituents combine by forward (``X/Y Y => X``) and backward (``Y X\\Y => X``) 
 the result is the β-normal form of the functor's term applied to the argument's. After a cell is filled, the
 lexicon's unary rules (type changes such as *an achievement is a task*) are closed over it. A comma or
 semicolon is a boundary: a constituent that contains one must start and end at boundaries (so in
-"A and B, then C" the comma's "then" takes "A and B" whole).
+"A and B, then C" the comma's "then" takes "A and B" whole). The work is bounded: :meth:`Chart.parse` raises
+:class:`ChartOverflow` beyond :data:`MAX_TERM_SIZE`.
 """
 
 from __future__ import annotations
@@ -18,6 +19,18 @@ from rbp_lambda.terms import App, Const, Lam, Term, alpha_key, normalize
 MAX_PER_CELL = 48
 SENTENCE = Atom("S")
 BEAM = 1e-4  # a constituent scoring under BEAM x the best of its cell is dropped
+# the work a chart may do, as the total size of the terms it builds (characters of their α-keys): BabyAI
+# missions and the bolt sentences stay under 50,000; "A and B and ..." (every bracketing) and "A and B, then
+# ..." (the continuation copied into each conjunct) grow exponentially
+MAX_TERM_SIZE = 1_000_000
+
+
+class ChartOverflow(Exception):
+    """The chart passed :data:`MAX_TERM_SIZE` while analysing the words ``start:end``."""
+
+    def __init__(self, start: int, end: int):
+        super().__init__(f"the chart's terms passed {MAX_TERM_SIZE:,} symbols at words {start}:{end}")
+        self.start, self.end = start, end
 
 
 @dataclass(eq=False)
@@ -55,6 +68,7 @@ class Chart:
         self.words, self.lexicon, self.n = words, lexicon, len(words)
         self.cells: dict[tuple[int, int], dict[tuple, Item]] = {}
         self.uncovered: list[int] = []
+        self.term_size = 0  # the total size of the terms built so far (see MAX_TERM_SIZE)
         self._seg_start = {0} | {i + 1 for i, w in enumerate(words) if w in BOUNDARIES}
         self._seg_end = {self.n} | {i for i, w in enumerate(words) if w in BOUNDARIES}
         self._boundary_prefix = [0]
@@ -72,6 +86,9 @@ class Chart:
 
     def _add(self, item: Item) -> bool:
         item.key = (item.category, alpha_key(item.term))
+        self.term_size += len(item.key[1])
+        if self.term_size > MAX_TERM_SIZE:
+            raise ChartOverflow(item.start, item.end)
         cell = self.cells.setdefault((item.start, item.end), {})
         old = cell.get(item.key)
         if old is not None and old.score >= item.score:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from rbp_lambda import formula as fm
 from rbp_lambda.categories import Atom
-from rbp_lambda.chart import Chart, Item
+from rbp_lambda.chart import MAX_TERM_SIZE, Chart, ChartOverflow, Item
 from rbp_lambda.ground import PLACE_PREFIX, Grounder, GroundingError
 from rbp_lambda.lexicon import Entry, Lexicon, default_lexicon, lexicon_from_file, tokenize
 from rbp_lambda.readings import merge
@@ -28,6 +28,7 @@ TRUE = Const("true", T)
 
 TRAILING = frozenset(".!?")
 SENTENCE = Atom("S")
+MAX_WORDS = 100  # chart parsing is cubic in the words, and the terms recurse as deep as the sentence nests
 
 
 @dataclass
@@ -126,7 +127,22 @@ class LambdaTranslator:
         sent = self._sentence(text, lexicon)
         if not sent.words:
             raise TranslationError("empty sentence", text, None)
-        chart = Chart(sent.words, lexicon).parse()
+        if len(sent.words) > MAX_WORDS:
+            raise TranslationError(
+                f"the sentence is too long: {len(sent.words)} words, the lambda translator reads at most "
+                f"{MAX_WORDS}; split it into shorter sentences",
+                text,
+                sent.chars((MAX_WORDS, MAX_WORDS + 1)),
+            )
+        try:
+            chart = Chart(sent.words, lexicon).parse()
+        except ChartOverflow as exc:
+            raise TranslationError(
+                "too long or too ambiguous to analyse: the readings of this phrase pass the chart's budget "
+                f"of {MAX_TERM_SIZE:,} λ-term symbols; split it into shorter sentences",
+                text,
+                sent.chars((exc.start, exc.end)),
+            ) from None
         analyses = chart.complete(SENTENCE)
         if not analyses:
             raise self._parse_failure(sent, chart, lexicon)

@@ -13,11 +13,12 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
-from rbp_nlp.grounding import LOCATIONS, NounPhrase
+from rbp_nlp.grounding import LOCATIONS, GroundingError, NounPhrase
 from rbp_nlp.lexicon import NUMBER_WORDS, PREPOSITION_ROLES, Lexicon, VerbSense
 from rbp_nlp.syntax import Parse, Word
 
 NEGATIONS = {"not", "n't", "never", "no", "nt"}
+MAX_COUNT = 10  # "N times": the formula nests about 4 N operators deep (the logic core allows 128)
 NP_NEGATIONS = NEGATIONS | {"non", "except"}
 SEQUENCE_ADVERBS = {
     "then",
@@ -624,8 +625,13 @@ class Segmenter:
                 n = NUMBER_WORDS[w.lem]
             elif w.lem in ("time", "times") and i > 0:
                 prev = words[i - 1].lem
-                if prev in NUMBER_WORDS or prev.isdigit():
-                    n = int(prev) if prev.isdigit() else NUMBER_WORDS[prev]
+                if prev in NUMBER_WORDS or prev.isdecimal():  # not isdigit: int() rejects "²"
+                    n = int(prev) if prev.isdecimal() else NUMBER_WORDS[prev]
+                    if n > MAX_COUNT:
+                        raise GroundingError(
+                            f"'{words[i - 1].text} times': counts above {MAX_COUNT} are not supported",
+                            [words[i - 1].id],
+                        )
             if w.low == "most" or (w.low == "more" and i > 0 and words[i - 1].low == "no"):
                 mode = "at_most"
             elif w.lem in ("exactly", "precisely", "only"):

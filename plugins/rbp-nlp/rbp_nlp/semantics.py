@@ -362,7 +362,9 @@ class Interpreter:
             for np in arg.phrases:
                 if not np.pronoun:
                     self.themes.add(id(np))
-            cond, _ = self.condition(arg, pred)
+            cond, negs = self.condition(arg, pred)
+            if not cond:  # "pick up no key": only what not to do, as "go to no box" is
+                return Meaning("achieve", None, None, [f"G({neg(n)})" for n in negs], c)
             state = "carrying" if concept == "get" else "open"
             return Meaning("achieve", Reach(cond), self._state_of(arg, state) or cond, [], c)
         if concept in ("put", "carry"):
@@ -533,8 +535,9 @@ class Interpreter:
                     final = cond
         if concept == "leave" and not dests and sources:
             left = self.condition(sources[-1])[0]
-            steps.append(Reach(neg(left)))
-            final = neg(left)
+            if left:  # "leave no box" names only what not to reach: its guard, above
+                steps.append(Reach(neg(left)))
+                final = neg(left)
         if not steps:
             if guards:
                 return Meaning("achieve", None, None, guards, c)
@@ -880,7 +883,8 @@ class Interpreter:
             return Meaning("achieve", Seq(main_task, sub_task), sub.condition, guards, main.clause)
         if marker in ("while", "as", "whilst"):
             for m, other in ((sub, main), (main, sub)):
-                if m.kind in ("avoid", "maintain"):
+                # one that names nothing of the domain ("avoiding any other objects") guards nothing
+                if m.kind in ("avoid", "maintain") and m.condition:
                     g = f"G({m.condition})" if m.kind == "maintain" else f"G({neg(m.condition)})"
                     return Meaning("achieve", other.task, other.condition, [*guards, g], main.clause)
             for first, second in ((main, sub), (sub, main)):

@@ -292,6 +292,9 @@ def split_run_ons(doc: Any, lexicon: Any) -> tuple[Any, int]:
         cuts = (
             run_on_boundaries(sentence.words, lexicon) if len(sentence.tokens) == len(sentence.words) else []
         )
+        if not cuts:  # as it is: renumbering would turn a multi-word token's row ("don't") into a word
+            sentences.append(rows)
+            continue
         bounds = [0, *cuts, len(rows)]
         for a, b in itertools.pairwise(bounds):
             sentences.append([dict(row, id=k + 1) for k, row in enumerate(rows[a:b])])

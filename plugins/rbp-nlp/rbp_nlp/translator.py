@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import difflib
 import os
+import re
 import time
 from typing import Any
 
@@ -27,6 +28,7 @@ from rbplatform.translate import Reading, Translation, TranslationError
 from rbplatform.vocabulary import Vocabulary
 
 TAGGING = "tokenize,mwt,pos,lemma"
+MAX_WORDS = 100  # longer inputs are refused: a formula can double in size with each "A and B, then"
 
 
 class NLPTranslator:
@@ -83,9 +85,18 @@ class NLPTranslator:
     def translate(self, text: str, vocabulary: Vocabulary) -> Translation:
         from rbplatform.logic import FormulaSyntaxError
         from rbplatform.logic import parse as parse_formula
+        from rbplatform.logic.parser import MAX_DEPTH, FormulaTooDeepError
 
         if not text or not text.strip():
             raise TranslationError("empty sentence", text or "")
+        words = list(re.finditer(r"\S+", text))
+        if len(words) > MAX_WORDS:
+            raise TranslationError(
+                f"the sentence is too long: {len(words)} words, the nlp translator reads at most "
+                f"{MAX_WORDS}; split it into shorter sentences",
+                text,
+                words[MAX_WORDS].span(),
+            )
         start = time.perf_counter()
         parse = self.parse(text, vocabulary)
         readings: list[tuple[str, tuple[str, ...]]] = []
@@ -99,6 +110,12 @@ class NLPTranslator:
         for i, (formula, derivation) in enumerate(readings):
             try:
                 f = parse_formula(formula)
+            except FormulaTooDeepError:
+                raise TranslationError(
+                    f"the sentence's meaning nests more than {MAX_DEPTH} operators deep; "
+                    "split it into shorter sentences",
+                    text,
+                ) from None
             except FormulaSyntaxError as exc:  # a bug here, not the user's: say so plainly
                 raise TranslationError(
                     f"internal error: built an invalid formula {formula!r}: {exc}", text
