@@ -42,4 +42,4 @@ hydra:
     subdir: ${hydra.job.num}
   callbacks:
     mlflow_sweep:
-      _target_: rbplatform.train.tracking.SweepParentCallback
+      _target_: rbplatform.train.sweeps.SweepParentCallback

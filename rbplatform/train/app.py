@@ -16,24 +16,22 @@ import os
 import signal
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import hydra
-import torch
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from rbplatform.errors import RbpError
-from rbplatform.train import checkpoint as ckpt
 from rbplatform.train import configs
-from rbplatform.train.artifacts import log_bolts, log_config, log_evaluation, log_learning_curve
-from rbplatform.train.config import TrainConfig, check, flatten, resolve
-from rbplatform.train.policy_eval import evaluate_policy
-from rbplatform.train.ppo import TrainResult, train, update_threads
-from rbplatform.train.recording import save_gif
-from rbplatform.train.setup import Setup, build_setup, build_trainee
-from rbplatform.train.tracking import SWEEP_TAG, Tracker, plugin_tags, start_tags, sweep_parent
+from rbplatform.train.config import TrainConfig, check, resolve
+
+if TYPE_CHECKING:
+    from rbplatform.train import checkpoint as ckpt
+    from rbplatform.train.ppo import TrainResult
+    from rbplatform.train.setup import Setup
+    from rbplatform.train.tracking import Tracker
 
 
 def _terminate(signum: int, _frame: Any) -> None:
@@ -47,6 +45,14 @@ def run(cfg: DictConfig) -> dict[str, float]:
     the agent — is built before the MLflow run is created, so a bad run leaves nothing behind.
     """
     config, state, output_dir = _prepare(cfg)
+    # torch, torchrl and MLflow load only now: --help, --cfg and a bad value answer at once
+    import torch
+
+    from rbplatform.train.artifacts import log_bolts, log_config, log_learning_curve
+    from rbplatform.train.config import flatten
+    from rbplatform.train.ppo import train, update_threads
+    from rbplatform.train.setup import build_setup, build_trainee
+
     torch.set_num_threads(config.threads)
     config.update_threads = update_threads(config.update_threads, _parallel_jobs())
     setup = build_setup(config)
@@ -97,6 +103,8 @@ def _prepare(cfg: DictConfig) -> tuple[TrainConfig, ckpt.Checkpoint | None, Path
     if not cfg.get("resume"):
         output_dir = Path(HydraConfig.get().runtime.output_dir) if HydraConfig.initialized() else Path.cwd()
         return resolve(cfg), None, output_dir
+    from rbplatform.train import checkpoint as ckpt
+
     state = ckpt.load(cfg.resume)
     config = TrainConfig.from_dict(state.config)
     if _overridden("algo.total_frames"):
@@ -109,6 +117,8 @@ def _prepare(cfg: DictConfig) -> tuple[TrainConfig, ckpt.Checkpoint | None, Path
 
 def _open_run(config: TrainConfig, setup: Setup, state: ckpt.Checkpoint | None) -> Tracker:
     """The MLflow run: a new one (nested under its sweep's parent), or the checkpoint's, re-opened."""
+    from rbplatform.train.tracking import SWEEP_TAG, Tracker, plugin_tags, start_tags, sweep_parent
+
     logger = config.logger
     tags = {
         "rbp.env": config.env.id,
@@ -154,6 +164,10 @@ def _evaluate_and_log(
     config: TrainConfig, result: TrainResult, tracker: Tracker, output_dir: Path
 ) -> dict[str, float]:
     """The end-of-training evaluation: ``eval/*`` metrics at the run's last step, and its GIF."""
+    from rbplatform.train.artifacts import log_evaluation
+    from rbplatform.train.policy_eval import evaluate_policy
+    from rbplatform.train.recording import save_gif
+
     ev_cfg = config.eval
     if not ev_cfg.episodes:
         return {}

@@ -16,7 +16,6 @@ from collections.abc import Iterator, Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-import torch
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
@@ -257,6 +256,8 @@ def check(cfg: TrainConfig) -> None:
 
 
 def _check_device(device: str) -> None:
+    import torch  # here, not at import: composing a config needs no torch
+
     try:
         parsed = torch.device(device)
     except (RuntimeError, TypeError):

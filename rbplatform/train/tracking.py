@@ -14,7 +14,6 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from hydra.experimental.callback import Callback
 from mlflow.entities import Metric, Param, RunTag
 from mlflow.exceptions import MlflowException
 from mlflow.tracking import MlflowClient
@@ -165,7 +164,7 @@ def start_tags(extra: Mapping[str, str] | None = None) -> dict[str, str]:
 
 
 def sweep_parent(client: MlflowClient, experiment: str, sweep: str) -> str | None:
-    """The id of the parent run of ``sweep`` (created by :class:`SweepParentCallback`), if there is one."""
+    """The id of the parent run of ``sweep`` (made by :mod:`rbplatform.train.sweeps`), if there is one."""
     exp = client.get_experiment_by_name(experiment)
     if exp is None:
         return None
@@ -175,28 +174,3 @@ def sweep_parent(client: MlflowClient, experiment: str, sweep: str) -> str | Non
         max_results=1,
     )
     return runs[0].info.run_id if runs else None
-
-
-class SweepParentCallback(Callback):
-    """Hydra callback: one parent MLflow run per ``-m`` sweep, so the dashboard groups the sweep's runs.
-
-    Every job of the sweep tags its run ``rbp.sweep=<sweep dir>`` and nests under the parent
-    (``mlflow.parentRunId``); with the joblib launcher the jobs find the parent by that tag.
-    """
-
-    def __init__(self, **_: Any):
-        self._run: tuple[MlflowClient, str] | None = None
-
-    def on_multirun_start(self, config: Any, **_: Any) -> None:
-        logger = config.logger
-        client = _client(logger.tracking_uri)
-        exp = experiment_id(client, logger.experiment_name)
-        sweep = str(config.hydra.sweep.dir)
-        tags = start_tags({SWEEP_TAG: sweep, ROLE_TAG: "sweep"})
-        run = client.create_run(exp, run_name=f"sweep {Path(sweep).name}", tags=tags)
-        self._run = (client, run.info.run_id)
-
-    def on_multirun_end(self, config: Any, **_: Any) -> None:
-        if self._run:
-            client, run_id = self._run
-            client.set_terminated(run_id, "FINISHED")

@@ -128,23 +128,8 @@ def test_the_wheel_carries_the_configs_and_trains_from_them(tmp_path: Path) -> N
 
 
 # -- a third party's configs, found with no flag -------------------------------------------------------------
-def test_the_example_plugins_preset_composes_with_no_flag(tmp_path: Path) -> None:
-    cfg = _composed(_run([*APP, "--cfg", "all", "env=corridor", "experiment=corridor_back"], tmp_path))
-    assert (cfg["env"]["plugin"], cfg["env"]["id"], cfg["fluents"]["plugin"], cfg["agent"]["plugin"]) == (
-        "corridor",
-        "corridor-8",
-        "corridor",
-        "mlp",
-    )
-    assert cfg["bolt"]["specs"] == [{"name": "back", "formula": "F(at_blue & X at_green)"}]
-    algo = cfg["algo"]
-    assert (algo["frames_per_batch"], algo["minibatch_size"], algo["total_frames"]) == (512, 128, 6144)
-    assert cfg["logger"]["experiment_name"] == "corridor_back"
-    sources = _sources(cfg)
-    assert sources[1:3] == ["pkg://rbplatform.conf", "pkg://rbp_example.conf"], sources
-
-
-def test_a_users_search_path_and_config_dir_still_work_alongside(tmp_path: Path) -> None:
+def test_the_plugins_preset_composes_with_no_flag_beside_a_users_search_path(tmp_path: Path) -> None:
+    """rbp-example's preset needs no flag; ``--config-dir`` and ``hydra.searchpath`` still add configs."""
     searched, config_dir = tmp_path / "searched", tmp_path / "config_dir"
     (searched / "env").mkdir(parents=True)
     (searched / "env/mine.yaml").write_text("plugin: corridor\nid: corridor-5\nnum_envs: 2\noptions: {}\n")
@@ -170,7 +155,10 @@ def test_a_users_search_path_and_config_dir_still_work_alongside(tmp_path: Path)
         "sequence",
         "corridor",
     )
-    assert cfg["bolt"]["specs"][0]["name"] == "back"
+    assert (cfg["agent"]["plugin"], cfg["logger"]["experiment_name"]) == ("mlp", "corridor_back")
+    assert cfg["bolt"]["specs"] == [{"name": "back", "formula": "F(at_blue & X at_green)"}]
+    algo = cfg["algo"]
+    assert (algo["frames_per_batch"], algo["minibatch_size"], algo["total_frames"]) == (512, 128, 6144)
     assert _sources(cfg)[1:5] == [
         "pkg://rbplatform.conf",
         "pkg://rbp_example.conf",

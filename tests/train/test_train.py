@@ -271,6 +271,11 @@ def test_a_joblib_sweep_groups_runs_under_a_parent(store, tmp_path):
 
 BAD_CONFIGS = [
     (["env.plugin=nope"], "no plugin named 'nope' in group 'rbplatform.envs'"),
+    (
+        ["agent.plugin=mpl"],
+        "no plugin named 'mpl' in group 'rbplatform.agents'; did you mean 'mlp'? "
+        "(available: babyai, minigrid, mlp)",
+    ),
     (["algo.total_frames=-5"], "algo.total_frames=-5: must be a whole number of at least 1"),
     (["algo.total_frames=0"], "algo.total_frames=0: must be a whole number of at least 1"),
     (["algo.frames_per_batch=0"], "algo.frames_per_batch=0: must be a whole number of at least 1"),
@@ -342,20 +347,10 @@ def test_unknown_group_option_names_the_options(make_cfg):
     assert "Could not find 'env/nope'" in str(err.value)
 
 
-@pytest.mark.parametrize(
-    ("override", "error"),
-    [
-        (
-            "agent.plugin=mpl",
-            "no plugin named 'mpl' in group 'rbplatform.agents'; did you mean 'mlp'? "
-            "(available: babyai, minigrid, mlp)",
-        ),
-        ("algo.total_frames=-5", "algo.total_frames=-5: must be a whole number of at least 1"),
-    ],
-)
-def test_command_line_error_is_one_line_without_traceback_or_run(tmp_path, override, error):
+def test_command_line_error_is_one_line_without_traceback_or_run(tmp_path):
+    """What a person sees (the messages of every bad value are checked in-process above)."""
     done = subprocess.run(
-        [RBP_TRAIN, *CORRIDOR, override, f"logger.tracking_uri=sqlite:///{tmp_path}/m.db"],
+        [RBP_TRAIN, *CORRIDOR, "algo.total_frames=-5", f"logger.tracking_uri=sqlite:///{tmp_path}/m.db"],
         cwd=tmp_path,
         env=ENV,
         capture_output=True,
@@ -363,7 +358,9 @@ def test_command_line_error_is_one_line_without_traceback_or_run(tmp_path, overr
         timeout=120,
     )
     assert done.returncode == 2
-    assert done.stderr.strip().splitlines() == [f"rbp-train: error: {error}"]
+    assert done.stderr.strip().splitlines() == [
+        "rbp-train: error: algo.total_frames=-5: must be a whole number of at least 1"
+    ]
     assert not (tmp_path / "m.db").exists()  # nothing written: no MLflow store, no empty run
     assert not (tmp_path / "outputs").exists() or not any((tmp_path / "outputs").rglob("*.pt"))
 
