@@ -8,9 +8,9 @@ from rbplatform.train.configs import compose
 
 
 @pytest.fixture
-def store(tmp_path):
-    """A fresh MLflow SQLite tracking URI in a temporary folder."""
-    return f"sqlite:///{tmp_path / 'mlruns.db'}"
+def store(tmp_path, new_store):
+    """A fresh, empty MLflow SQLite store in a temporary folder: its tracking URI."""
+    return new_store(tmp_path / "mlruns.db")
 
 
 @pytest.fixture

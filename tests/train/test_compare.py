@@ -40,9 +40,9 @@ OPEN_BOX = [
 
 
 @pytest.fixture(scope="module")
-def store(tmp_path_factory):
+def store(tmp_path_factory, new_store):
     """The tracking URI of one store for the module, and the run ids by (experiment, seed, mode)."""
-    uri = f"sqlite:///{tmp_path_factory.mktemp('compare') / 'm.db'}"
+    uri = new_store(tmp_path_factory.mktemp("compare") / "m.db")
     client = MlflowClient(uri)
     ids = {}
     now = int(time.time() * 1000)
