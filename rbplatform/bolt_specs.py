@@ -7,9 +7,11 @@ plugin that builds it reads. The plugin is the spec's ``plugin`` or the bolt con
 use. The bolt config's reward keys (:data:`DEFAULT_KEYS`) are defaults every spec may override.
 
 The built-in ``rules`` plugin (:func:`rules_bolt`) reads ``sentence`` / ``sentences`` (translated by the
-configured translator into formulas over the fluents plugin's vocabulary) or ``formula`` / ``formulas``,
-one rule each; ``reward`` (one number, or one per rule), ``reading: N`` (the N-th reading, best first, of
-an ambiguous sentence) and the reward keys.
+configured translator into formulas over the fluents plugin's vocabulary), ``formula`` / ``formulas`` or
+``dfa`` / ``dfas`` (DFA JSON files, as ``rbp compile --format json`` and ``rbp learn-bolt`` write them; a
+relative path is read from the directory the program was started in), one rule each; ``reward`` (one
+number, or one per rule), ``reading: N`` (the N-th reading, best first, of an ambiguous sentence) and the
+reward keys.
 
 >>> from rbplatform.bolt_specs import BoltContext, rules_bolt
 >>> bolt = rules_bolt({"name": "b", "formula": "F(at_red & X at_green)", "reward_mode": "on_accept"},
@@ -22,6 +24,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from rbplatform import plugins
@@ -31,7 +34,9 @@ from rbplatform.translate import Translation, Translator
 from rbplatform.vocabulary import Vocabulary
 
 DEFAULT_KEYS = ("reward_mode", "reward", "violation", "terminate_on_violation", "shaping_base")
-RULES_KEYS = frozenset({"name", "sentence", "sentences", "formula", "formulas", "reading", *DEFAULT_KEYS})
+RULES_KEYS = frozenset(
+    {"name", "sentence", "sentences", "formula", "formulas", "dfa", "dfas", "reading", *DEFAULT_KEYS}
+)
 DEFAULT_PLUGIN = "rules"
 # what an observed bolt (rbp-eval --observe) pays: nothing; it ends no episode
 OBSERVED = {"reward": 0.0, "violation": 0.0, "terminate_on_violation": False, "reward_mode": "on_accept"}
@@ -96,10 +101,13 @@ def rules_bolt(spec: Mapping[str, Any], context: BoltContext) -> Bolt:
         raise BoltError(f"unknown keys {unknown} (known: {sorted(RULES_KEYS)})")
     sentences = _texts(spec, "sentence", "sentences")
     formulas = _texts(spec, "formula", "formulas")
-    if bool(sentences) == bool(formulas):
-        raise BoltError("give either a sentence (English) or a formula")
-    rewards = _rewards(spec.get("reward", 1.0), len(sentences or formulas))
-    if sentences:
+    files = _texts(spec, "dfa", "dfas")
+    if sum(map(bool, (sentences, formulas, files))) != 1:
+        raise BoltError("give either a sentence (English) or a formula, or a dfa (a DFA JSON file)")
+    rewards = _rewards(spec.get("reward", 1.0), len(sentences or formulas or files))
+    if files:
+        rules = [_dfa_rule(f, r) for f, r in zip(files, rewards, strict=True)]
+    elif sentences:
         reading = _reading(spec)
         rules = []
         for text, reward in zip(sentences, rewards, strict=True):
@@ -123,6 +131,30 @@ def rules_bolt(spec: Mapping[str, Any], context: BoltContext) -> Bolt:
         name=spec.get("name", "bolt"),
         **options,
     )
+
+
+def _dfa_rule(text: str, reward: float) -> Rule:
+    """The rule of a DFA file; a relative path is read from the directory the program started in."""
+    from rbplatform.logic import load_dfa
+
+    path = Path(text).expanduser()
+    if not path.is_absolute():
+        path = start_directory() / path
+    return Rule(f"<dfa from {path.name}>", reward, load_dfa(path), source=str(path))
+
+
+def start_directory() -> Path:
+    """Where the program was started: Hydra's original working directory when Hydra runs the job (it
+    moves into the run's folder when ``hydra.job.chdir`` is true; rbplatform's config sets it false)."""
+    try:
+        from hydra.core.hydra_config import HydraConfig
+        from hydra.utils import get_original_cwd
+
+        if HydraConfig.initialized():
+            return Path(get_original_cwd())
+    except (ImportError, ValueError):
+        pass
+    return Path.cwd()
 
 
 def build_bolts(

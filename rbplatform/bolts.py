@@ -50,7 +50,8 @@ class Rule:
     """One (φ, r) pair of a bolt: the formula's text, its reward, its minimal DFA, and where it came from.
 
     ``sentence``, ``translation`` and ``reading`` record the English a rule was translated from (the
-    reading is the index of the chosen reading, best first).
+    reading is the index of the chosen reading, best first); ``source`` the DFA file a rule was read from
+    (e.g. a bolt learned by ``rbp learn-bolt``; its provenance is in ``dfa.extra``).
     """
 
     formula: str
@@ -59,6 +60,7 @@ class Rule:
     sentence: str | None = None
     translation: Translation | None = None
     reading: int = 0
+    source: str | None = None
 
     @classmethod
     def make(cls, spec: Any, where: str = "rule") -> Rule:

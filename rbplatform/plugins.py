@@ -1,10 +1,10 @@
 """Entry-point plugin registry.
 
-Translators, fluent extractors, bolts, environments, agents and packages of Hydra configs are found through
-package metadata (``importlib.metadata`` entry points), the way MLflow finds its plugins: built-ins register
-exactly like a third-party distribution would, and one plugin that fails to import never hides the others.
-A ``configs`` entry point names a package (``rbp_example.conf``), which loading imports; what ``rbp-train``
-does with it is in :mod:`rbplatform.train.configs`.
+Translators, fluent extractors, bolts, environments, agents, learners and packages of Hydra configs are
+found through package metadata (``importlib.metadata`` entry points), the way MLflow finds its plugins:
+built-ins register exactly like a third-party distribution would, and one plugin that fails to import
+never hides the others. A ``configs`` entry point names a package (``rbp_example.conf``), which loading
+imports; what ``rbp-train`` does with it is in :mod:`rbplatform.train.configs`.
 
 >>> from rbplatform import plugins
 >>> "corridor" in plugins.names("envs")       # the template plugin, rbp-example, when it is installed
@@ -25,7 +25,7 @@ from typing import Any
 from rbplatform.errors import RbpError
 
 PREFIX = "rbplatform."
-GROUPS: tuple[str, ...] = ("translators", "fluents", "bolts", "envs", "agents", "configs")
+GROUPS: tuple[str, ...] = ("translators", "fluents", "bolts", "envs", "agents", "configs", "learners")
 
 
 class PluginError(RbpError):

@@ -257,13 +257,15 @@ def make_env(
     seed: int | None = None,
     device: str = "cpu",
     count_possible: bool = False,
+    keep_fluents: bool = False,
     **options: Any,
 ) -> EnvBase:
     """The ``rbplatform.envs`` plugin's environment restrained by ``bolts``: their fluent extractor and a
     :class:`BoltTransform` (the plain environment when there are none).
 
     With ``count_possible`` the fluents plugins' ``can_satisfy`` hooks also fill ``bolt_possible``
-    (:mod:`rbplatform.presence`). ``options`` go to the plugin's ``make``.
+    (:mod:`rbplatform.presence`); with ``keep_fluents`` the bolts' ``fluents`` stay in the output (for
+    recording traces; agents never read them). ``options`` go to the plugin's ``make``.
     """
     make = plugins.load("envs", env_plugin)
     if not isinstance(bolts, Bolt | MultiBolt):
@@ -272,7 +274,7 @@ def make_env(
         return make(env_id, num_envs=num_envs, seed=seed, fluents=None, device=device, **options)
     multibolt = as_multibolt(bolts)
     fluents = multibolt.fluent_factory()
-    transforms: list[Transform] = [BoltTransform(multibolt)]
+    transforms: list[Transform] = [BoltTransform(multibolt, keep_fluents=keep_fluents)]
     if count_possible:
         fluents = PresenceFluents.of(fluents, multibolt.bolts)
         transforms.insert(0, SplitPresence(len(multibolt)))

@@ -19,6 +19,7 @@ COMMANDS: dict[str, str] = {
     "compile": "rbplatform.cli.compile",
     "translate": "rbplatform.cli.translate",
     "eval": "rbplatform.cli.eval",
+    "learn-bolt": "rbplatform.cli.learn_bolt",
 }
 
 

@@ -10,7 +10,7 @@ True
 """
 
 from .compiler import DEFAULT_MAX_STATES, AtomsError, TooManyStatesError, compile_dfa
-from .dfa import DFA, MAX_DENSE_ENTRIES, DenseTableError, pack_valuations
+from .dfa import DFA, MAX_DENSE_ENTRIES, DenseTableError, DFAFormatError, load_dfa, pack_valuations
 from .equivalence import UndecidedError, distinguishing_trace, equivalent, shortest_difference
 from .parser import FormulaSyntaxError, FormulaTooDeepError, parse
 from .products import DFAStack, common_atoms, product, product_states, stack
@@ -22,6 +22,7 @@ __all__ = [
     "DFA",
     "MAX_DENSE_ENTRIES",
     "AtomsError",
+    "DFAFormatError",
     "DFAStack",
     "DenseTableError",
     "Formula",
@@ -36,6 +37,7 @@ __all__ = [
     "equivalent",
     "evaluate",
     "evaluate_prefixes",
+    "load_dfa",
     "nnf",
     "pack_valuations",
     "parse",

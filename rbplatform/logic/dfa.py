@@ -13,8 +13,10 @@ state ``s``'s transition function.
 from __future__ import annotations
 
 import functools
+import json
 from collections.abc import Iterable, Mapping, Sequence
 from functools import cached_property
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -34,6 +36,14 @@ class DenseTableError(RbpError):
     """The dense ``[num_states, 2**k]`` table of a DFA with many atoms would not fit."""
 
 
+class DFAFormatError(RbpError):
+    """A DFA's JSON form (``rbp compile --format json``, ``rbp learn-bolt``) that is not one."""
+
+
+DICT_KEYS = ("atoms", "num_states", "initial", "accepting", "dead", "transitions")
+MAX_DICT_ATOMS = 20  # 2**20 columns a state: beyond that a JSON table is not a sensible file
+
+
 def pack_valuations(bools: Any) -> torch.Tensor:
     """``bool[..., k]`` fluent vectors → ``int64[...]`` valuation indices (bit ``i`` = ``bools[..., i]``)."""
     import torch
@@ -48,7 +58,7 @@ def pack_valuations(bools: Any) -> torch.Tensor:
 
 class DFA:
     """A complete DFA; see the module docstring for the encoding. Build with :func:`compile_dfa`,
-    :meth:`from_table`, :func:`product`."""
+    :meth:`from_table`, :meth:`from_dict`, :func:`product`."""
 
     formula: Formula | None = None
     compile_seconds: float = 0.0
@@ -107,6 +117,7 @@ class DFA:
         if not 0 <= self.initial < self.num_states:
             raise ValueError(f"initial state {initial} out of range for {self.num_states} states")
         self.accepting: tuple[int, ...] = tuple(acc)
+        self.extra: dict[str, Any] = {}  # what a JSON form held besides the automaton (provenance, timings)
         if callable(labels):  # rendered when first read
             self.__dict__["_labels_source"] = labels
         else:
@@ -139,6 +150,47 @@ class DFA:
         if n == 0 or table.min() < 0 or table.max() >= n:
             raise ValueError(f"transitions must name states 0..{n - 1}")
         return cls._from_dense(atoms, table.copy(), accepting, initial)
+
+    @classmethod
+    def from_dict(cls, data: Any) -> DFA:
+        """The DFA of its JSON form (:meth:`as_dict`, the shape ``rbp compile --format json`` writes).
+
+        ``atoms``, ``num_states``, ``initial``, ``accepting``, ``dead`` and ``transitions[state][bitmask]``
+        are checked (``dead`` must be exactly the states that cannot reach acceptance); other keys
+        (``formula``, ``compile_seconds``, a learner's provenance, ...) are kept aside in :attr:`extra`.
+        Raises :class:`DFAFormatError` naming what is wrong.
+
+        >>> DFA.from_dict({"atoms": ["a"], "num_states": 2, "initial": 0, "accepting": [1], "dead": [],
+        ...                "transitions": [[0, 1], [1, 1]], "learn_seconds": 0.1}).extra
+        {'learn_seconds': 0.1}
+        """
+        if not isinstance(data, Mapping):
+            raise DFAFormatError(
+                f"a DFA is a JSON object with keys {', '.join(DICT_KEYS)}, not {_kind(data)}"
+            )
+        if "error" in data and "transitions" not in data:
+            raise DFAFormatError(f"this holds an error, not a DFA: {data['error']}")
+        missing = [k for k in DICT_KEYS if k not in data]
+        if missing:
+            raise DFAFormatError(
+                f"missing key(s) {', '.join(map(repr, missing))} (a DFA has {', '.join(DICT_KEYS)})"
+            )
+        atoms = _dict_atoms(data["atoms"])
+        n = data["num_states"]
+        if not _is_int(n) or n < 1:
+            raise DFAFormatError(f"num_states must be a whole number >= 1, not {n!r}")
+        initial = _dict_state(data["initial"], n, "initial")
+        accepting = _dict_states(data["accepting"], n, "accepting")
+        dead = _dict_states(data["dead"], n, "dead")
+        table = _dict_table(data["transitions"], n, len(atoms))
+        dfa = cls._from_dense(atoms, table, accepting, initial)
+        if sorted(set(dead)) != list(dfa.dead):
+            raise DFAFormatError(
+                f"dead lists {sorted(set(dead))}, but the states that cannot reach an accepting one are "
+                f"{list(dfa.dead)}"
+            )
+        dfa.extra = {k: v for k, v in data.items() if k not in DICT_KEYS}
+        return dfa
 
     # ------------------------------------------------------------------------------------- basics
     @property
@@ -391,7 +443,7 @@ class DFA:
         out = DFA._from_mtbdd(
             atoms, bdd, self.to_mtbdd(bdd, atoms), self.accepting, self.initial, self.labels
         )
-        out.formula, out.compile_seconds = self.formula, self.compile_seconds
+        out.formula, out.compile_seconds, out.extra = self.formula, self.compile_seconds, dict(self.extra)
         return out
 
     def minimized(self) -> DFA:
@@ -442,7 +494,7 @@ class DFA:
         accepting = [i for i, q in enumerate(rep) if q in acc]
         labels = [self.labels[q] for q in rep] if self.labels is not None else None
         out = DFA._from_mtbdd(self.atoms, bdd, roots, accepting, 0, labels)
-        out.formula, out.compile_seconds = self.formula, self.compile_seconds
+        out.formula, out.compile_seconds, out.extra = self.formula, self.compile_seconds, dict(self.extra)
         return out
 
     # ----------------------------------------------------------------------------------- summary
@@ -463,6 +515,78 @@ class DFA:
             f"DFA({self.num_states} states, atoms={list(self.atoms)}, initial={self.initial}, "
             f"accepting={list(self.accepting)}, dead={list(self.dead)}{what})"
         )
+
+
+def load_dfa(path: str | Path) -> DFA:
+    """The DFA in a JSON file (``rbp compile --format json``, ``rbp learn-bolt``); errors name the file."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DFAFormatError(
+            f"cannot read the DFA file {path}: {getattr(exc, 'strerror', None) or exc}"
+        ) from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise DFAFormatError(f"{path}: not JSON: {exc}") from None
+    try:
+        return DFA.from_dict(data)
+    except DFAFormatError as exc:
+        raise DFAFormatError(f"{path}: {exc}") from None
+
+
+def _kind(value: Any) -> str:
+    return f"{type(value).__name__} {value!r}"[:80]
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _dict_atoms(atoms: Any) -> tuple[str, ...]:
+    from .syntax import ATOM_RE, KEYWORDS
+
+    if not isinstance(atoms, list):
+        raise DFAFormatError(f"atoms must be a list of atom names, not {_kind(atoms)}")
+    for a in atoms:
+        if not isinstance(a, str) or not ATOM_RE.fullmatch(a) or a in KEYWORDS:
+            raise DFAFormatError(f"atoms: {a!r} is not an atom name ([a-z][a-z0-9_]*, not a keyword)")
+    if len(set(atoms)) != len(atoms):
+        raise DFAFormatError(f"atoms repeat: {atoms}")
+    if len(atoms) > MAX_DICT_ATOMS:
+        raise DFAFormatError(f"{len(atoms)} atoms: a dense table over more than {MAX_DICT_ATOMS} is not read")
+    return tuple(atoms)
+
+
+def _dict_state(q: Any, n: int, key: str) -> int:
+    if not _is_int(q) or not 0 <= q < n:
+        raise DFAFormatError(f"{key}: {q!r} is not a state (0..{n - 1})")
+    return q
+
+
+def _dict_states(states: Any, n: int, key: str) -> list[int]:
+    if not isinstance(states, list):
+        raise DFAFormatError(f"{key} must be a list of states, not {_kind(states)}")
+    return [_dict_state(q, n, f"{key}[{i}]") for i, q in enumerate(states)]
+
+
+def _dict_table(rows: Any, n: int, k: int) -> np.ndarray:
+    width = 1 << k
+    if not isinstance(rows, list) or len(rows) != n:
+        got = f"{len(rows)} rows" if isinstance(rows, list) else _kind(rows)
+        raise DFAFormatError(f"transitions must be a list of num_states = {n} rows, not {got}")
+    for q, row in enumerate(rows):
+        if not isinstance(row, list) or len(row) != width:
+            got = f"{len(row)} entries" if isinstance(row, list) else _kind(row)
+            raise DFAFormatError(
+                f"transitions[{q}] must list the next state of each of the 2**{k} = {width} valuations, "
+                f"not {got}"
+            )
+        for v, t in enumerate(row):
+            if not _is_int(t) or not 0 <= t < n:
+                raise DFAFormatError(f"transitions[{q}][{v}]: {t!r} is not a state (0..{n - 1})")
+    return np.asarray(rows, dtype=np.int64).reshape(n, width)
 
 
 class _Signature:

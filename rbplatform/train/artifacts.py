@@ -21,7 +21,8 @@ def log_config(tracker: Tracker, data: dict[str, Any]) -> None:
 
 def log_bolts(tracker: Tracker, bolts: Sequence[Bolt]) -> None:
     """Per bolt: ``bolts/<name>/translation.json`` (sentences, readings, chosen formulas, derivations,
-    reward settings) and, per rule, its minimal DFA as ``rule<i>_dfa.dot`` and ``rule<i>_dfa.svg``."""
+    reward settings; for a rule read from a DFA file, the file and the provenance it holds) and, per rule,
+    its minimal DFA as ``rule<i>_dfa.dot`` and ``rule<i>_dfa.svg``."""
     for bolt in bolts:
         how = bolt.reward_mode
         record: dict[str, Any] = {
@@ -45,6 +46,9 @@ def log_bolts(tracker: Tracker, bolts: Sequence[Bolt]) -> None:
                 entry["reading"] = rule.reading
                 entry["translation"] = rule.translation.as_dict()
                 entry["derivation"] = list(rule.translation.readings[rule.reading].derivation)
+            if rule.source is not None:
+                entry["source"] = rule.source
+                entry["provenance"] = dict(rule.dfa.extra)
             record["rules"].append(entry)
             title = f"{rule.sentence}  ⟶  {rule.formula}" if rule.sentence else rule.formula
             dot = to_dot(rule.dfa, title)

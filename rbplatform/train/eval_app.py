@@ -3,9 +3,12 @@
     rbp-eval outputs/2026-01-01/12-00-00 --episodes 200            # sampled actions
     rbp-eval path/to/last.pt --greedy --gif eval.gif --log          # argmax; log eval_greedy/* to the run
     rbp-eval RUN --observe '{name: nonseq, sentence: go to a grey ball and reach a grey key, reading: 0}'
+    rbp-eval RUN --episodes 500 --record traces.jsonl   # each episode's fluent trace, labelled by success
 
 ``--observe`` adds a bolt the policy was not trained with (a spec as in ``conf/bolt``, paying nothing and
-ending no episode) and reports its satisfaction too (:mod:`rbplatform.train.policy_eval`).
+ending no episode) and reports its satisfaction too (:mod:`rbplatform.train.policy_eval`). ``--record``
+writes every episode's fluent trace over the bolts' atoms (the run's and the observed ones), labelled by the
+level's success: a trace file for ``rbp learn-bolt`` (:mod:`rbplatform.learning`).
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 from typing import Any
 
 import torch
@@ -46,6 +50,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="also report a bolt the policy was not trained with: a YAML mapping as in conf/bolt, e.g. "
         "'{name: nonseq, sentence: go to a grey ball and reach a grey key, reading: 0}' (repeatable)",
     )
+    parser.add_argument(
+        "--record",
+        metavar="FILE.jsonl",
+        help="write each episode's fluent trace over the bolts' atoms, labelled by success (rbp learn-bolt)",
+    )
     return parser
 
 
@@ -59,6 +68,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.gif and args.gif_episodes < 1:
             raise RbpError(f"--gif-episodes must be at least 1, got {args.gif_episodes}")
         observe = [_parse_spec(text) for text in args.observe]
+        if args.record:
+            _write(args.record, "")  # a path that cannot be written fails now, not after the episodes
         state = ckpt.load(args.checkpoint)
         tracker = _run_of(state) if args.log else None  # a run that cannot be reached fails here, first
         ev = evaluate_checkpoint(
@@ -69,8 +80,11 @@ def main(argv: list[str] | None = None) -> int:
             args.gif_episodes if args.gif else 0,
             observe,
             gif_required=bool(args.gif),
+            traces=bool(args.record),
         )
         gif = save_gif(ev.frames, args.gif) if args.gif else None
+        if args.record:
+            _write(args.record, "".join(line + "\n" for line in ev.traces))
         if tracker is not None:
             prefix = "eval_greedy/" if ev.greedy else "eval_sampled/"
             log_evaluation(tracker, ev.metrics(prefix), state.frames, gif, folder="eval")
@@ -81,7 +95,16 @@ def main(argv: list[str] | None = None) -> int:
     print(json.dumps(ev.metrics(), indent=2) if args.json else ev.report())
     if gif:
         print(f"GIF: {gif}")
+    if args.record:
+        print(f"traces: {args.record} ({len(ev.traces)} episodes)")
     return 0
+
+
+def _write(path: str, text: str) -> None:
+    try:
+        Path(path).write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise RbpError(f"cannot write {path}: {exc.strerror or exc}") from None
 
 
 def _run_of(state: ckpt.Checkpoint) -> Tracker:

@@ -23,12 +23,15 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from rbplatform.agents.base import automaton_size
 from rbplatform.bolt_specs import observed as observed_specs
+from rbplatform.bolts import MultiBolt
+from rbplatform.errors import RbpError
 from rbplatform.keys import AUTOMATON_ONEHOT
 from rbplatform.train import checkpoint as ckpt
 from rbplatform.train.config import TrainConfig
 from rbplatform.train.recording import Recorder, require_frames
 from rbplatform.train.setup import Setup, build_agent, build_setup
 from rbplatform.train.stats import Episodes, EpisodeStats, episode_metrics
+from rbplatform.train.trace_recording import TraceRecorder
 
 
 @dataclass
@@ -41,6 +44,7 @@ class Evaluation:
     count_possible: bool = False
     observed: int = 0  # the last ``observed`` bolts were only observed (not the policy's own)
     frames: list[np.ndarray] = field(default_factory=list)  # GIF frames of the recorded episodes
+    traces: list[str] = field(default_factory=list)  # trace-file lines of the episodes (--record)
 
     @property
     def own_bolts(self) -> int:
@@ -86,8 +90,10 @@ def play(
     n_bolts: int,
     greedy: bool = False,
     recorder: Recorder | None = None,
+    traces: TraceRecorder | None = None,
 ) -> Episodes:
-    """``episodes`` episodes split evenly over ``env``'s sub-environments (env 0's first ones filmed)."""
+    """``episodes`` episodes split evenly over ``env``'s sub-environments (env 0's first ones filmed, every
+    one's fluent trace recorded by ``traces``)."""
     n_envs = env.batch_size[0]
     quota = torch.tensor([episodes // n_envs + (i < episodes % n_envs) for i in range(n_envs)])
     done_count = torch.zeros(n_envs, dtype=torch.int64)
@@ -101,6 +107,8 @@ def play(
                 recorder.observe(td, int(done_count[0]))
             td = policy(td)
             td, next_td = env.step_and_maybe_reset(td)
+            if traces is not None:
+                traces.observe(td["next"], done_count < quota)
             ended = stats.update(td.unsqueeze(-1))
             if len(ended):
                 wanted = done_count[ended.env] < quota[ended.env]
@@ -123,14 +131,22 @@ def evaluate_policy(
     record: int = 0,
     observed: int = 0,
     gif_required: bool = False,
+    traces: bool = False,
 ) -> Evaluation:
     """Evaluate ``agent`` on fresh environments of ``cfg`` (seeded away from training).
 
     ``record``: film that many episodes where the environment can draw itself (with ``gif_required``,
     an environment that cannot is an error); ``observed``: the setup's last bolts are only observed, the
-    policy does not read their automata.
+    policy does not read their automata; ``traces``: record every episode's fluent trace over the bolts'
+    atoms (``Evaluation.traces``, lines of a trace file).
     """
-    env = agent.wrap_env(setup.make_env(num_envs=min(cfg.env.num_envs, max(episodes, 1)), seed=seed))
+    if traces and not setup.bolts:
+        raise RbpError(
+            "recording traces needs fluents to record, and this run has no bolts: name them with "
+            "--observe '{name: monitor, formula: ...}' (the formula's atoms are recorded)"
+        )
+    n_envs = min(cfg.env.num_envs, max(episodes, 1))
+    env = agent.wrap_env(setup.make_env(num_envs=n_envs, seed=seed, keep_fluents=traces))
     try:
         if record and gif_required:
             require_frames(env, cfg.env.plugin)
@@ -139,11 +155,13 @@ def evaluate_policy(
             width = automaton_size(env.observation_spec) - sum(b.num_states for b in setup.bolts[-observed:])
             policy = _reading_first_automata(policy, width)
         recorder = Recorder(env, record) if record else None
-        played = play(env, policy, episodes, len(setup.bolts), greedy, recorder)
+        tracer = TraceRecorder(MultiBolt(setup.bolts).atoms, n_envs) if traces else None
+        played = play(env, policy, episodes, len(setup.bolts), greedy, recorder, tracer)
     finally:
         env.close()
     frames = recorder.frames if recorder else []
-    return Evaluation(played, setup.bolt_names, greedy, setup.count_possible, observed, frames)
+    lines = tracer.lines if tracer else []
+    return Evaluation(played, setup.bolt_names, greedy, setup.count_possible, observed, frames, lines)
 
 
 def _reading_first_automata(
@@ -189,11 +207,15 @@ def evaluate_checkpoint(
     record: int = 0,
     observe: Sequence[Mapping[str, Any]] = (),
     gif_required: bool = False,
+    traces: bool = False,
 ) -> Evaluation:
-    """Rebuild the run of a checkpoint and evaluate its policy (with the extra bolts ``observe``)."""
+    """Rebuild the run of a checkpoint and evaluate its policy (with the extra bolts ``observe``; with
+    ``traces``, recording each episode's fluent trace)."""
     state, setup, agent = load_policy(where, seed)
     cfg = TrainConfig.from_dict(state.config)
     if observe:
         cfg = with_observed(cfg, observe)
         setup = build_setup(cfg)
-    return evaluate_policy(cfg, agent, setup, episodes, greedy, seed, record, len(observe), gif_required)
+    return evaluate_policy(
+        cfg, agent, setup, episodes, greedy, seed, record, len(observe), gif_required, traces
+    )

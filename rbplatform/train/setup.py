@@ -56,7 +56,7 @@ def build_setup(cfg: TrainConfig) -> Setup:
             used.append(("translators", translator.plugin))
     count_possible = bolt.count_possible and checkable(bolts)
 
-    def make(num_envs: int | None = None, seed: int | None = None) -> EnvBase:
+    def make(num_envs: int | None = None, seed: int | None = None, keep_fluents: bool = False) -> EnvBase:
         return make_env(
             env.plugin,
             env.id,
@@ -65,6 +65,7 @@ def build_setup(cfg: TrainConfig) -> Setup:
             seed=cfg.seed if seed is None else seed,
             device=cfg.device,
             count_possible=count_possible,
+            keep_fluents=keep_fluents,
             **env.options,
         )
 

@@ -91,6 +91,7 @@ def test_json_lists_builtin_and_example_plugins_ok() -> None:
     assert by_key[("rbplatform.fluents", "corridor")]["status"] == "ok"
     assert by_key[("rbplatform.configs", "example")]["distribution"] == "rbp-example"
     assert by_key[("rbplatform.configs", "example")]["status"] == "ok"
+    assert by_key[("rbplatform.learners", "rpni")]["distribution"] == "rbp-learn"  # the newest group
     broken = [r for r in rows if r["status"] != "ok"]
     assert broken == [], broken
 
