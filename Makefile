@@ -26,7 +26,8 @@ system:
 $(STAMP): pyproject.toml constraints.txt $(wildcard plugins/*/pyproject.toml)
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -c constraints.txt -e ".[test,dev,parallel]" $(addprefix -e ,$(PLUGIN_DIRS))
+	$(PY) -m pip install -q -c constraints.txt -e ".[test,dev,parallel]" $(foreach d,$(PLUGIN_DIRS),-e "$(d)[test]")
+	$(foreach f,$(wildcard plugins/*/tests/originals.txt),$(PY) -m pip install -q --no-deps --ignore-requires-python -r $(f) &&) true
 	@touch $@
 
 # a restraining bolt from English ("go to a box and immediately open it") on BabyAI-GoToRedBall, 100K frames

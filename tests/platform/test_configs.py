@@ -159,9 +159,12 @@ def test_the_plugins_preset_composes_with_no_flag_beside_a_users_search_path(tmp
     assert cfg["bolt"]["specs"] == [{"name": "back", "formula": "F(at_blue & X at_green)"}]
     algo = cfg["algo"]
     assert (algo["frames_per_batch"], algo["minibatch_size"], algo["total_frames"]) == (512, 128, 6144)
-    assert _sources(cfg)[1:5] == [
+    sources = _sources(cfg)
+    packages = [s for s in sources if s.startswith("pkg://rbp_")]  # the installed config packages, in order
+    assert "pkg://rbp_example.conf" in packages
+    assert sources[1 : 4 + len(packages)] == [
         "pkg://rbplatform.conf",
-        "pkg://rbp_example.conf",
+        *packages,
         f"file://{config_dir}",
         f"file://{searched}",
     ]
@@ -170,9 +173,8 @@ def test_the_plugins_preset_composes_with_no_flag_beside_a_users_search_path(tmp
 def test_compose_sees_the_config_packages_and_lists_their_options() -> None:
     assert configs.compose(["experiment=corridor_back"]).env.plugin == "corridor"
     assert {"corridor_back", "open_box"} <= set(configs.group_options("experiment"))
-    assert [(p.name, p.distribution, p.module) for p in configs.config_packages()] == [
-        ("example", "rbp-example", "rbp_example.conf")
-    ]
+    found = [(p.name, p.distribution, p.module) for p in configs.config_packages()]
+    assert ("example", "rbp-example", "rbp_example.conf") in found and found == sorted(found)
 
 
 def test_rbplatforms_configs_win_then_packages_in_entry_point_order(tmp_path: Path, monkeypatch) -> None:

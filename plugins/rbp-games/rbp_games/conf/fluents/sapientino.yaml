@@ -1,0 +1,2 @@
+# the sapientino fluents of rbp-games (rbp_games/fluents.py)
+plugin: sapientino
