@@ -5,6 +5,7 @@ import json
 import subprocess
 import sys
 
+from rbplatform import plugins
 from rbplatform.cli import main
 from rbplatform.logic import parse
 
@@ -113,9 +114,11 @@ def test_stream_through_a_real_pipe():
 
 
 def test_the_domain_must_be_named_when_several_fluents_plugins_are_installed(capsys):
+    installed = plugins.names("fluents")
+    assert {"babyai", "corridor"} <= set(installed)  # the built-in and the template plugin at least
     assert main(["translate", "go to a box", "--translator", "cfg"]) == 2
     assert capsys.readouterr().err == (
-        "rbp translate: error: several fluents plugins are installed (babyai, corridor): "
+        f"rbp translate: error: several fluents plugins are installed ({', '.join(installed)}): "
         "name the domain with --fluents NAME or --vocabulary FILE\n"
     )
 
