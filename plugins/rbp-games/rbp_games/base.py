@@ -9,8 +9,10 @@ A game is a *core*: numpy arrays over the whole batch with ``reset(rows)``, ``st
 called as ``reset(env)`` and ``step(env, action)``. Here ``env`` is ``core.row(i)``: a small view of row
 ``i`` of the batch arrays (no copy of the game, no Python object per sub-environment kept between steps),
 with the attributes the game's fluents read (:mod:`rbp_games.fluents`). Any extractor that reads those
-attributes works, so the core contract is kept as it is; a batched-fluents contract would let the game's
-own fluents skip the per-row calls.
+attributes works, so the core contract is kept as it is. The game's own extractors are stateless, so when
+every sub-environment's extractor is of one such class (``read_batch``, :mod:`rbp_games.fluents`) the env
+reads them for the whole batch at once — the same values, without B calls a step; a batched-fluents
+contract in the core would make that a contract instead of a plugin's own shortcut.
 """
 
 from __future__ import annotations
@@ -82,6 +84,10 @@ class GameEnv(EnvBase):
         self.max_steps = max_steps
         self.extractors = [fluents() for _ in range(core.num_envs)] if fluents is not None else []
         self.atoms: tuple[str, ...] = tuple(self.extractors[0].atoms) if self.extractors else ()
+        kinds = {type(e) for e in self.extractors}
+        self._batch_reader = (
+            kinds.pop() if len(kinds) == 1 and hasattr(next(iter(kinds)), "read_batch") else None
+        )
         self.steps = np.zeros(core.num_envs, dtype=np.int64)
         self._fluents = np.zeros((core.num_envs, len(self.atoms)), dtype=bool)
         core.seed(fresh_seed())
@@ -108,7 +114,9 @@ class GameEnv(EnvBase):
         self.core.reset(rows)
         self.steps[rows] = 0
         self._fluents[:] = False  # rows not reset: torchrl keeps their previous values
-        for i in np.flatnonzero(rows).tolist() if self.extractors else ():
+        if self._batch_reader is not None:
+            self._fluents[rows] = self._batch_reader.read_batch(self.core, self.atoms)[rows]
+        for i in np.flatnonzero(rows).tolist() if self.extractors and self._batch_reader is None else ():
             self._fluents[i] = self.extractors[i].reset(self.core.row(i))
         out = self._observation()
         out[SUCCESS] = torch.zeros((n, 1), dtype=torch.bool)
@@ -120,8 +128,11 @@ class GameEnv(EnvBase):
         actions = tensordict.get("action").reshape(-1).numpy(force=True).astype(np.int64)
         outcome = self.core.step(actions)
         self.steps += 1
-        for i, extractor in enumerate(self.extractors):
-            self._fluents[i] = extractor.step(self.core.row(i), int(actions[i]))
+        if self._batch_reader is not None:
+            self._fluents = self._batch_reader.read_batch(self.core, self.atoms)
+        else:
+            for i, extractor in enumerate(self.extractors):
+                self._fluents[i] = extractor.step(self.core.row(i), int(actions[i]))
         terminated = outcome.terminated
         truncated = self.steps >= self.max_steps
         if outcome.truncated is not None:

@@ -31,7 +31,12 @@ ORDINALS = ("first", "second", "third", "fourth", "fifth", "sixth", "seventh", "
 
 
 class _Extractor:
-    """Stateless fluents: a function of the row view after each reset and step."""
+    """Stateless fluents: a function of the row view after each reset and step.
+
+    Being stateless, they can also be read for a whole batch at once from the game's arrays
+    (:meth:`read_batch`, the same values as :meth:`read` row by row), which :class:`~rbp_games.base.GameEnv`
+    does when every sub-environment's extractor is of one such class.
+    """
 
     def __init__(self, atoms: Sequence[str]):
         self.vocabulary().check(atoms)
@@ -42,6 +47,11 @@ class _Extractor:
         raise NotImplementedError
 
     def read(self, row: Any) -> np.ndarray:
+        raise NotImplementedError
+
+    @classmethod
+    def read_batch(cls, core: Any, atoms: Sequence[str]) -> np.ndarray:
+        """bool ``[B, len(atoms)]``: :meth:`read` of every row of the game ``core``."""
         raise NotImplementedError
 
     def reset(self, env: Any) -> np.ndarray:
@@ -80,6 +90,18 @@ class BreakoutFluents(_Extractor):
         return out
 
     @classmethod
+    def read_batch(cls, core: Any, atoms: Sequence[str]) -> np.ndarray:
+        g = core.g
+        bricks = core.bricks.reshape(core.num_envs, g.cols, g.rows)
+        lines = {"col": ~bricks.any(axis=2), "row": ~bricks.any(axis=1)}
+        out = np.zeros((core.num_envs, len(atoms)), dtype=bool)
+        for k, atom in enumerate(atoms):
+            kind, index = atom.split("_")
+            if int(index) < lines[kind].shape[1]:
+                out[:, k] = lines[kind][:, int(index)]
+        return out
+
+    @classmethod
     def can_satisfy(cls, atoms: Sequence[str]) -> Callable[[Any], bool] | None:
         """A level can clear exactly its own columns and rows: ``col_5`` is impossible in a 3×3 game."""
         wanted = [(a.split("_")[0], int(a.split("_")[1])) for a in atoms if a in cls.vocabulary()]
@@ -108,6 +130,14 @@ class SapientinoFluents(_Extractor):
         colour, bip, repeat = row.colour, row.bip, row.repeat_bip
         values = {"bip": bip, "repeat_bip": repeat}
         return np.array([values.get(a, a == colour) for a in self.atoms], dtype=bool)
+
+    @classmethod
+    def read_batch(cls, core: Any, atoms: Sequence[str]) -> np.ndarray:
+        colour = core.colour
+        columns = {"bip": core.beeped, "repeat_bip": core.repeat}
+        return np.stack(
+            [columns[a] if a in columns else colour == COLOURS.index(a) + 1 for a in atoms], axis=1
+        ).astype(bool)
 
     @classmethod
     def can_satisfy(cls, atoms: Sequence[str]) -> Callable[[Any], bool] | None:
@@ -154,3 +184,27 @@ class CocktailFluents(_Extractor):
             if alcoholic:
                 true.add(f"alcohol_{person}")
         return np.array([a in true for a in self.atoms], dtype=bool)
+
+    @classmethod
+    def read_batch(cls, core: Any, atoms: Sequence[str]) -> np.ndarray:
+        items, people = list(ITEMS), list(PEOPLE)
+        item = np.array(["", *items])[core.delivered]  # "" where nothing was delivered
+        person = np.array([*people, ""])[core.to_whom]  # to_whom -1 reads the last: ""
+        kind = np.array([""] + [ITEMS[i][2] for i in items])[core.delivered]
+        alcoholic = np.array([False] + [ITEMS[i][3] for i in items])[core.delivered]
+        holding = np.array(["", *items])[core.holding]
+        out = np.zeros((core.num_envs, len(atoms)), dtype=bool)
+        for k, atom in enumerate(atoms):
+            head, _, who = atom.partition("_")
+            if head == "minor":
+                out[:, k] = core.minor[:, people.index(who)]
+            elif head == "holding":
+                out[:, k] = holding == who
+            elif head == "alcohol":
+                out[:, k] = alcoholic & (person == who)
+            elif head in ("drink", "snack"):
+                out[:, k] = (kind == head) & (person == who)
+            else:  # <item>_to_<person>
+                what, _, who = atom.partition("_to_")
+                out[:, k] = (item == what) & (person == who)
+        return out

@@ -157,3 +157,53 @@ def test_cocktail_minors_are_drawn_per_row_and_episode() -> None:
 def test_bad_input_is_one_clear_error(plugin: str, env_id: str, options: dict, message: str) -> None:
     with pytest.raises(RbpError, match=re.escape(message)):
         plugins.load("envs", plugin)(env_id, **options)
+
+
+class _RowByRow:
+    """Wraps an extractor so the env cannot read the batch at once: it calls it row by row."""
+
+    def __init__(self, inner):
+        self.inner, self.atoms = inner, inner.atoms
+
+    def reset(self, env):
+        return self.inner.reset(env)
+
+    def step(self, env, action):
+        return self.inner.step(env, action)
+
+
+@pytest.mark.parametrize(
+    ("plugin", "env_id", "atoms"),
+    [
+        ("breakout", "breakout-2x4", ("col_0", "col_3", "row_1", "row_0", "col_6")),
+        ("sapientino", "sapientino", ("red", "bip", "repeat_bip", "purple", "gray")),
+        (
+            "cocktail_party",
+            "cocktail-party",
+            ("drink_john", "alcohol_mary", "coke_to_mary", "minor_john", "holding_beer", "snack_mary"),
+        ),
+    ],
+)
+def test_the_batch_read_of_the_fluents_is_the_row_by_row_read(plugin: str, env_id: str, atoms: tuple) -> None:
+    factory = plugins.load("fluents", plugin)
+    make = plugins.load("envs", plugin)
+    fast = make(env_id, num_envs=6, seed=1, fluents=functools.partial(factory, list(atoms)), max_steps=30)
+    slow = make(env_id, num_envs=6, seed=1, fluents=lambda: _RowByRow(factory(list(atoms))), max_steps=30)
+    assert fast._batch_reader is factory and slow._batch_reader is None
+    generator = torch.Generator().manual_seed(0)
+    roots = [fast.reset(), slow.reset()]
+    if plugin == "breakout":  # the same broken walls in both, some lines already cleared
+        pattern = torch.rand(6, 8, generator=generator).numpy() < 0.6
+        pattern[:3, :2] = pattern[3:, 1::2] = False  # rows 0-2: column 0 gone; rows 3-5: row 1 gone
+        fast.core.bricks[:], slow.core.bricks[:] = pattern, pattern
+    seen = torch.zeros(len(atoms), dtype=torch.bool)
+    for _ in range(120):
+        action = torch.randint(0, fast.action_spec.space.n, (6,), generator=generator)
+        pair = []
+        for i, env in enumerate((fast, slow)):
+            roots[i].set("action", action)
+            transition, roots[i] = env.step_and_maybe_reset(roots[i])
+            pair.append(transition["next", "fluents"])
+        assert torch.equal(*pair) and torch.equal(roots[0]["fluents"], roots[1]["fluents"])
+        seen |= pair[0].any(0)
+    assert seen.sum() >= len(atoms) - 2  # most atoms came true at least once
