@@ -7,13 +7,14 @@ STAMP := $(VENV)/.rbp-installed
 export RBP_STANZA_DIR ?= $(abspath ../shared/models/stanza-en)
 export MPLBACKEND ?= Agg
 
-.PHONY: setup system demo test test-fast lint format dashboard bench clean
+.PHONY: setup system demo test test-fast lint format dashboard server bench clean
 
 setup: $(STAMP)
 
 # the system tools the tests use (installed with apt-get when missing): MONA, the reference LTLf compiler,
-# and graphviz's dot, which draws the DFAs (without it runs log the DOT text only)
-SYSTEM_TOOLS := mona:mona dot:graphviz
+# graphviz's dot, which draws the DFAs (without it runs log the DOT text only), PostgreSQL (the tracking
+# server's store: `make server`, tests/server) and Chromium with its driver (the dashboard's browser test)
+SYSTEM_TOOLS := mona:mona dot:graphviz pg_ctlcluster:postgresql chromium:chromium chromedriver:chromium-driver
 system:
 	@need=""; for t in $(SYSTEM_TOOLS); do command -v $${t%%:*} >/dev/null || need="$$need $${t##*:}"; done; \
 	if [ -n "$$need" ]; then \
@@ -26,7 +27,7 @@ system:
 $(STAMP): pyproject.toml constraints.txt $(wildcard plugins/*/pyproject.toml)
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -c constraints.txt -e ".[test,dev,parallel]" $(foreach d,$(PLUGIN_DIRS),-e "$(d)[test]")
+	$(PY) -m pip install -q -c constraints.txt -e ".[test,dev,parallel,server]" $(foreach d,$(PLUGIN_DIRS),-e "$(d)[test]")
 	$(foreach f,$(wildcard plugins/*/tests/originals.txt),$(PY) -m pip install -q --no-deps --ignore-requires-python -r $(f) &&) true
 	@touch $@
 
@@ -52,6 +53,11 @@ format: setup
 
 dashboard: setup
 	$(VENV)/bin/mlflow ui --backend-store-uri sqlite:///mlruns.db --host 127.0.0.1 --port 5000
+
+# an MLflow tracking server on PostgreSQL at http://127.0.0.1:5000 until Ctrl-C (docs/scaling.md);
+# runs go there with logger.tracking_uri=http://127.0.0.1:5000
+server: setup system
+	$(PY) -m rbplatform.server run --dir .rbp-server --port 5000
 
 bench: setup
 	for b in benchmarks/bench_*.py; do $(PY) $$b || exit 1; done
