@@ -81,13 +81,17 @@ class Geometry:
 
 def speed_x_class(vx: np.ndarray) -> np.ndarray:
     """The gym package's 5 classes of the ball's x speed: < −2.5, [−2.5, 0), 0, (0, 2.5), ≥ 2.5."""
-    return np.select([vx < -2.5, vx < 0, vx == 0, vx < 2.5], [0, 1, 2, 3], 4).astype(np.int64)
+    # the sum of the comparisons is the class (cheaper than np.select on small batches)
+    return (vx >= -2.5).astype(np.int64) + (vx >= 0) + (vx > 0) + (vx >= 2.5)
 
 
 def direction(vx: np.ndarray, vy: np.ndarray) -> np.ndarray:
     """RLgames' 10 ball directions: +5 when going down; +1 quick left, +2 left, +3 quick right, +4 right."""
-    side = np.select([vx < -2.5, vx < 0, vx > 2.5, vx > 0], [1, 2, 3, 4], 0)
-    return (side + 5 * (vy > 0)).astype(np.int64)
+    band = (vx >= -2.5).astype(np.int64) + (vx >= 0) + (vx > 0) + (vx > 2.5)  # 0 .. 4 from left to right
+    return _SIDE[band] + 5 * (vy > 0)
+
+
+_SIDE = np.array([1, 2, 0, 4, 3], dtype=np.int64)  # direction's side code of each band
 
 
 def overlap(ax, ay, aw, ah, bx, by, bw, bh) -> np.ndarray:
