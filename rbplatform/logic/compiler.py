@@ -36,7 +36,7 @@ from rbplatform.errors import RbpError
 
 from . import syntax as s
 from .dfa import DFA, _column_order
-from .mtbdd import LEAF, MTBDD
+from .mtbdd import LEAF, MTBDD, DiagramTooLargeError
 from .obligations import FALSE, TRUE, Obligations, State, state_labels
 from .parser import parse
 from .terms import (
@@ -69,6 +69,10 @@ from .terms import (
 )
 
 DEFAULT_MAX_STATES = 100_000
+# the successor diagrams may hold this many nodes per allowed state (the families of the benchmark use at
+# most about 45 per explored state): the bound that stops a formula whose one state's successors are
+# already exponential (``F a1 & ... & F a40``) before it exhausts memory
+NODES_PER_STATE = 64
 MAX_LABELLED_STATES = 1000  # bigger DFAs get no state labels (they are for people)
 # small alphabets are minimized on the dense table with numpy (same result, less Python per state)
 DENSE_MAX_ATOMS = 4
@@ -86,10 +90,10 @@ class AtomsError(RbpError):
 class _Derivatives:
     """``δ`` of terms as MTBDDs, memoized, with ``&``/``|`` of MTBDDs over canonical term leaves."""
 
-    def __init__(self, terms: Terms):
+    def __init__(self, terms: Terms, max_nodes: int = 1 << 62):
         self.terms = terms
         self.ob = Obligations(terms)
-        self.bdd = MTBDD()
+        self.bdd = MTBDD(max_nodes)
         self.tt = self.bdd.leaf(self.ob.true_state)
         self.ff = self.bdd.leaf(self.ob.false_state)
         self._delta: dict[Term, int] = {}
@@ -378,9 +382,16 @@ def compile_dfa(
 def _compile(f: s.Formula, atoms: Sequence[str] | None, max_states: int) -> DFA:
     order = _resolve_atoms(f, atoms)
     terms = Terms(order)
-    derivs = _Derivatives(terms)
+    derivs = _Derivatives(terms, NODES_PER_STATE * max_states + 1024)
     initial = derivs.ob.state_of(terms.from_formula(s.nnf(f)))
-    states, roots = _explore(derivs, initial, max_states, f)
+    try:
+        states, roots = _explore(derivs, initial, max_states, f)
+    except DiagramTooLargeError:
+        raise TooManyStatesError(
+            f"compiling {f} built more than {derivs.bdd.max_nodes:,} decision-diagram nodes for "
+            f"{len(derivs.ob._states):,} states (the bound that max_states={max_states} sets) before it "
+            "explored them all; raise max_states or simplify the formula"
+        ) from None
     if len(order) <= DENSE_MAX_ATOMS and len(states) << len(order) <= DENSE_MAX_ENTRIES:
         dfa = _minimize_dense(derivs.bdd, states, roots, order, derivs.ob)
     else:

@@ -13,10 +13,15 @@ from collections.abc import Callable, Hashable
 LEAF = 1 << 30
 
 
-class MTBDD:
-    """A unique table of nodes with memoized binary ``apply``."""
+class DiagramTooLargeError(Exception):
+    """More nodes than the diagram's ``max_nodes`` (a caller turns this into its own error)."""
 
-    def __init__(self) -> None:
+
+class MTBDD:
+    """A unique table of nodes with memoized binary ``apply``; at most ``max_nodes`` nodes (leaves too)."""
+
+    def __init__(self, max_nodes: int = 1 << 62) -> None:
+        self.max_nodes = max_nodes
         self.var: list[int] = []
         self.lo: list[int] = []
         self.hi: list[int] = []
@@ -28,6 +33,8 @@ class MTBDD:
         n = self._leaves.get(value)
         if n is None:
             n = len(self.var)
+            if n >= self.max_nodes:
+                raise DiagramTooLargeError(n)
             self.var.append(LEAF)
             self.lo.append(-1)
             self.hi.append(-1)
@@ -46,6 +53,8 @@ class MTBDD:
         n = self._nodes.get(key)
         if n is None:
             n = len(self.var)
+            if n >= self.max_nodes:
+                raise DiagramTooLargeError(n)
             self.var.append(var)
             self.lo.append(lo)
             self.hi.append(hi)

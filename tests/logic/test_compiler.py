@@ -240,6 +240,19 @@ def test_max_states_stops_with_a_clear_error():
         compile_dfa(" & ".join(f"F a{i}" for i in range(1, 10)), max_states=50)
 
 
+def test_max_states_stops_a_formula_whose_first_successors_are_already_exponential():
+    """One state of ``F a1 & ... & F a40`` has 2**40 successors: the bound must act while they are built."""
+    with pytest.raises(TooManyStatesError, match=r"decision-diagram nodes .* max_states=1000 sets"):
+        compile_dfa(" & ".join(f"F a{i}" for i in range(1, 41)), max_states=1000)
+
+
+@pytest.mark.parametrize("n", [6, 8])
+def test_a_formula_with_exactly_max_states_states_still_compiles(n):
+    """The diagram bound leaves room for every state that max_states allows (2**n states here)."""
+    assert compile_dfa(" & ".join(f"F a{i}" for i in range(1, n + 1)), max_states=2**n).num_states == 2**n
+    assert compile_dfa(f"G(a -> {'X ' * n}b)", max_states=2**n + 1).num_states == 2**n + 1
+
+
 def test_atoms_fix_the_alphabet_and_bit_order():
     base = compile_dfa("a U b")
     dfa = compile_dfa("a U b", atoms=["z", "b", "a"])
