@@ -118,6 +118,8 @@ class BoltTables(torch.nn.Module):
         self.onehot_size = int(sizes.sum())
         self._eye = np.eye(self.onehot_size, dtype=np.float32) if self.onehot_size <= EYE_MAX else None
         self.can_stop = any(b.reward_mode.terminate_on_violation for b in bolts)
+        # a bolt that pays at the episode's end makes truncations terminations (rbplatform.reward_modes)
+        self.truncation_ends = any(b.reward_mode.ends_at_truncation for b in bolts)
         self._np = {
             "pack": pack,
             "columns": columns,
@@ -229,11 +231,12 @@ class BoltTables(torch.nn.Module):
 
         ``state`` int64 ``[..., n_bolts]``; ``fluents`` bool ``[..., n_atoms]`` (after the action, in
         ``multibolt.atoms`` order); ``done``/``terminated`` bool ``[..., 1]`` as the environment reported
-        them (default: the episode goes on; ``terminated`` defaults to ``done``); rewards come as ``dtype``.
+        them (default: the episode goes on; ``terminated`` defaults to ``done``, and is ``done`` when
+        :attr:`truncation_ends`); rewards come as ``dtype``.
         """
         if done is None:
             done = torch.zeros((*state.shape[:-1], 1), dtype=torch.bool, device=state.device)
-        if terminated is None:
+        if terminated is None or self.truncation_ends:
             terminated = done
         if state.device.type != "cpu":
             return self._step_torch(state, fluents, done, terminated, dtype)

@@ -3,7 +3,9 @@
 A rule (φᵢ, rᵢ) pays through one of these modes (``d(q)`` is the rule's distance to acceptance, ``F`` its
 accepting states):
 
-``terminal``    rᵢ on the last transition of an episode (done, truncation included) if q'ᵢ ∈ Fᵢ.
+``terminal``    rᵢ on the last transition of an episode (done, truncation included) if q'ᵢ ∈ Fᵢ. The trace
+                ends there, so a truncation is then the end of the task too: the bolt marks it
+                ``terminated`` and the learner does not bootstrap a value past it (see below).
 ``on_accept``   rᵢ the first time φᵢ accepts; the rule's state then remembers it was paid, so the
                 reward stays a function of the (observed) automaton state.
 ``every_step``  rᵢ on every transition into an accepting state — the paper's R' = Σ_{i: q'ᵢ∈Fᵢ} rᵢ.
@@ -12,6 +14,16 @@ accepting states):
 ``shaping``     the ``shaping_base`` reward plus γΦ(q') − Φ(q), Φ(q) = rᵢ·(1 − d(q)/D) with D one more than
                 the largest finite distance and Φ = 0 in dead states and after termination (Ng et al. 1999;
                 Φ(terminal) = 0 keeps the shaped return a constant offset in episodic tasks, Grześ 2017).
+
+Truncation. PPO bootstraps the value of the last observation when an episode is truncated, not
+terminated: the episode is cut, the task goes on. A reward paid *because* the episode was cut is then paid
+twice — once on the cut and again inside the bootstrapped value, which expects the same payment at the next
+cut — and a policy that satisfies φᵢ and idles until the time limit collects both, every episode, rather than
+ending the episode (a mission's success) in the accepting state. So a bolt paying ``terminal`` (alone or as
+``shaping_base``) treats every truncation as a termination (:attr:`RewardMode.ends_at_truncation`): it pays
+and the return stops there. The other modes pay on transitions only, which is consistent with bootstrapping,
+and keep truncations as they are; in a MultiBolt one ``terminal`` bolt makes truncations terminal for all
+(every mode is consistent with a termination). docs/bolts.md, "Choosing a reward mode".
 
 ``violation`` is added each time a rule enters a dead state (no accepting state reachable any more); with
 ``terminate_on_violation`` that transition also ends the episode. :func:`transition_rewards` gives, per
@@ -61,6 +73,11 @@ class RewardMode:
     def base(self) -> str:
         """The mode whose reward is paid (``shaping`` adds its potential to ``shaping_base``'s)."""
         return self.shaping_base if self.mode == "shaping" else self.mode
+
+    @property
+    def ends_at_truncation(self) -> bool:
+        """Whether a truncated episode ends the task (the bolt pays on it, so no value is bootstrapped)."""
+        return self.base == "terminal"
 
 
 @dataclass(frozen=True)

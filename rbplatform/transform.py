@@ -10,7 +10,8 @@ every sub-environment with one gather, and writes
   is added to ``reward``;
 - ``bolt_satisfied`` / ``bolt_violated`` bool ``[..., n_bolts]``: all rules accepting / some rule dead.
 
-A bolt with ``terminate_on_violation`` sets ``terminated`` and ``done`` on the violating transition.
+A bolt with ``terminate_on_violation`` sets ``terminated`` and ``done`` on the violating transition; a bolt
+paying ``terminal`` sets ``terminated`` on every truncation (:mod:`rbplatform.reward_modes`, "Truncation").
 
 >>> bolt = Bolt([("F(at_red) & F(at_blue)", 1.0)], fluents="corridor", mode="on_accept")
 >>> env = make_env("corridor", "corridor-8", bolt, num_envs=16)   # the template plugin's corridor
@@ -118,11 +119,12 @@ class BoltTransform(Transform):
         if state is None:  # a step from a tensordict that never saw reset: the automata are at q0
             state = tables.initial.expand(*fluents.shape[:-1], tables.n_bolts)
         done = entries["done"]
-        terminated = entries.get("terminated", done)
+        terminated = done if tables.truncation_ends else entries.get("terminated", done)
         reward = entries["reward"]
         out = tables.step(state, fluents, done, terminated, reward.dtype)
         if tables.can_stop:
             entries["done"] = done | out.stop
+        if tables.can_stop or tables.truncation_ends:
             entries["terminated"] = terminated | out.stop
         entries.update(
             {
@@ -149,11 +151,12 @@ class BoltTransform(Transform):
         if state is None:
             state = tables.initial.expand(*fluents.shape[:-1], tables.n_bolts)
         done = next_tensordict.get("done")
-        terminated = next_tensordict.get("terminated", done)
+        terminated = done if tables.truncation_ends else next_tensordict.get("terminated", done)
         reward = next_tensordict.get("reward")
         out = tables.step(state, fluents, done, terminated, reward.dtype)
         if tables.can_stop:
             next_tensordict.set("done", done | out.stop)
+        if tables.can_stop or tables.truncation_ends:
             next_tensordict.set("terminated", terminated | out.stop)
         next_tensordict.set("reward", reward + out.total)
         next_tensordict.set(AUTOMATON_STATE, out.state)

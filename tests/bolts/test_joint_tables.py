@@ -35,7 +35,8 @@ def test_joint_step_equals_the_tabulated_bolt_steps(stop, dtype, n_bolts) -> Non
         done = torch.rand(*batch, 1, generator=gen) > 0.8
         terminated = done & (torch.rand(*batch, 1, generator=gen) > 0.5)
         joint = tables.step(state, fluents, done, terminated, dtype)
-        product = tables._step_product(state, fluents, done, terminated, dtype)
+        ends = done if tables.truncation_ends else terminated  # a terminal-paying bolt ends the trace
+        product = tables._step_product(state, fluents, done, ends, dtype)
         for name in ("state", "onehot", "reward", "total", "satisfied", "violated", "stop"):
             a, b = getattr(joint, name), getattr(product, name)
             assert a.dtype == b.dtype and torch.equal(a, b), (step, name)

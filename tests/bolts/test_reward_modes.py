@@ -88,9 +88,15 @@ def test_shaping_adds_the_potential_difference_and_zeroes_it_at_termination() ->
     expected[-1] = -phi0[3] - phi1[3] + 0.5 - 1.0  # terminated: Φ(q') = 0; terminal 0.5; violation
     got = [r[0] for r in run_trace(bolt, TRACE, end="terminated").rewards]
     assert got == pytest.approx(expected, abs=1e-12)
-    # truncation is not termination: the potential of the last state stays
+    # a terminal-paid base ends the trace at a truncation too: the same rewards
     truncated = [r[0] for r in run_trace(bolt, TRACE, end="truncated").rewards]
-    assert truncated[-1] == pytest.approx(gamma * 0.5 - phi0[3] - phi1[3] + 0.5 - 1.0)
+    assert truncated == pytest.approx(expected, abs=1e-12)
+    # with a base paid on transitions, truncation is not termination: the potential of the last state stays
+    on_accept = two_rules("shaping", gamma=gamma, shaping_base="on_accept")
+    truncated = [r[0] for r in run_trace(on_accept, TRACE, end="truncated").rewards]
+    assert truncated[-1] == pytest.approx(gamma * 0.5 - phi0[3] - phi1[3] - 1.0)
+    terminated = [r[0] for r in run_trace(on_accept, TRACE, end="terminated").rewards]
+    assert terminated[-1] == pytest.approx(-phi0[3] - phi1[3] - 1.0)
 
 
 def test_potential_matches_its_definition() -> None:
