@@ -13,7 +13,9 @@ from few traces work:
   included, is added as rejected;
 * ``goal_at_end``: each accepted trace reaches its goal only at its last step (an expert that stops as soon
   as it is done), so every proper prefix of an accepted trace, the empty one included, is rejected — what
-  lets a learner use expert-only positives.
+  lets a learner use expert-only positives. The goal, once met, stays met (co-safety): :func:`learn` makes
+  the learned DFA's accepting states absorbing (the traces never show what follows the goal, and without
+  this a minimal DFA may read "the goal holds at the last step" instead of "the goal was reached").
 
 A *domain* (a DFA of the traces the environment can produce: columns cleared one at a time, never
 uncleared) restricts everything: a trace outside it is an error, added words outside it are dropped (they
@@ -145,6 +147,7 @@ class Sample:
     negative: tuple[Word, ...]
     counts: dict[str, int] = field(default_factory=dict)
     where: dict[Word, str] = field(default_factory=dict, repr=False, compare=False)
+    goal_at_end: bool = False
 
     def labelled(self) -> list[tuple[Word, bool]]:
         """Every word with its label, accepted first."""
@@ -205,6 +208,8 @@ def prepare(
                 _add_derived(labels, word[:i], where, "--goal-at-end", domain)
     positive = tuple(sorted(w for w, (label, _) in labels.items() if label))
     negative = tuple(sorted(w for w, (label, _) in labels.items() if not label))
+    if goal_at_end:
+        _check_goal_stays_met(labels, set(positive), negative)
     if both_labels and (not positive or not negative):
         which = "accepted" if not positive else "rejected"
         hint = " (label failures false, or give --goal-at-end for an expert's traces)" if positive else ""
@@ -217,7 +222,18 @@ def prepare(
         "negative_words": len(negative),
         "added_words": len(labels) - explicit,
     }
-    return Sample(atoms, positive, negative, counts, {w: where for w, (_, where) in labels.items()})
+    origin = {w: where for w, (_, where) in labels.items()}
+    return Sample(atoms, positive, negative, counts, origin, goal_at_end)
+
+
+def _check_goal_stays_met(labels: dict, positive: set[Word], negative: Sequence[Word]) -> None:
+    for word in negative:
+        for i in range(len(word)):
+            if word[:i] in positive:
+                raise TraceFileError(
+                    f"the rejected trace at {labels[word][1]} extends the accepted trace at "
+                    f"{labels[word[:i]][1]}, but --goal-at-end says a goal once met stays met"
+                )
 
 
 def _add(labels: dict, word: Word, label: bool, where: str, option: str | None) -> None:
@@ -349,7 +365,10 @@ def learn(
     except Exception as exc:  # a library failing on this sample: one line, not a traceback
         raise LearningError(f"learner {algorithm!r} failed: {type(exc).__name__}: {exc}") from exc
     seconds = time.perf_counter() - start
-    dfa = _checked(dfa, sample, algorithm).minimized()
+    dfa = _checked(dfa, sample, algorithm)
+    if sample.goal_at_end:
+        dfa = _checked(goal_closed(dfa), sample, algorithm)
+    dfa = dfa.minimized()
     dfa.extra = {}
     record = {
         "algorithm": algorithm,
@@ -361,6 +380,22 @@ def learn(
         **(provenance or {}),
     }
     return Learned(dfa, seconds, record)
+
+
+def goal_closed(dfa: DFA) -> DFA:
+    """``dfa`` with its accepting states absorbing: it accepts every extension of a trace it accepts.
+
+    >>> from rbplatform.logic import DFA
+    >>> last_a = DFA.from_table(["a"], [[0, 1], [0, 1]], [1])  # "a holds at the last step"
+    >>> goal_closed(last_a).accepts([{"a"}, set()])            # "a held once"
+    True
+    """
+    from rbplatform.logic import DFA
+
+    table = [list(row) for row in dfa.as_dict()["transitions"]]
+    for q in dfa.accepting:
+        table[q] = [q] * len(table[q])
+    return DFA.from_table(dfa.atoms, table, dfa.accepting, dfa.initial)
 
 
 def _checked(dfa: Any, sample: Sample, algorithm: str) -> DFA:

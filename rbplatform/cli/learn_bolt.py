@@ -46,7 +46,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--goal-at-end",
         action="store_true",
         help="each accepted trace meets its goal only at its last step (an expert that stops when done): "
-        "its proper prefixes are rejected",
+        "its proper prefixes are rejected, and the learned DFA accepts every extension of an accepted trace "
+        "(a goal once met stays met)",
     )
     parser.add_argument(
         "--oracle", metavar="FORMULA", help="an active learner's teacher (formula or DFA .json)"

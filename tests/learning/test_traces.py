@@ -155,3 +155,15 @@ def test_an_unknown_learner_is_a_plugin_error_naming_the_group() -> None:
     with pytest.raises(plugins.PluginError, match=r"no plugin named 'rpnii' in group 'rbplatform\.learners'"):
         load_learner("rpnii")
     assert isinstance(LearningError("x"), Exception)
+
+
+def test_goal_at_end_refuses_a_rejected_trace_that_extends_an_accepted_one() -> None:
+    traces = parse_traces(_lines({"trace": [["a"]]}, {"trace": [["a"], ["b"]], "label": False}), "g.jsonl")
+    assert prepare(traces).negative == ((1, 2),)  # without the option: any language may do that
+    with pytest.raises(
+        TraceFileError,
+        match=r"the rejected trace at g\.jsonl:2 extends the accepted trace at g\.jsonl:1, but --goal-at-end "
+        "says a goal once met stays met",
+    ):
+        prepare(traces, goal_at_end=True)
+    assert prepare(traces[:1], goal_at_end=True).goal_at_end

@@ -93,3 +93,16 @@ def test_lstar_needs_an_oracle_that_agrees_with_the_traces() -> None:
         match=r"lstar: the oracle rejects the trace at trace \(\[\['a'\]\]\), which is labelled accepted",
     ):
         learn("lstar", sample, options={"oracle": compile_dfa("F b")})
+
+
+@pytest.mark.parametrize("algorithm", ["rpni", "edsm", "sat"])
+def test_an_experts_goal_once_met_stays_met(algorithm: str) -> None:
+    # an expert that stops as soon as a holds: the traces never show what follows, and the minimal DFA of
+    # the sample alone is "a holds at the last step"; --goal-at-end closes it to "a held once"
+    expert = [
+        LabelledTrace(tuple(frozenset(s) for s in steps), True, f"e:{i}")
+        for i, steps in enumerate([[{"a"}], [set(), {"a"}], [{"b"}, {"a", "b"}], [{"b"}, set(), {"a"}]])
+    ]
+    learned = learn(algorithm, prepare(expert, goal_at_end=True))
+    assert shortest_difference(learned.dfa, "F a") is None
+    assert learned.dfa.accepts([{"a"}, {"b"}, set()])
