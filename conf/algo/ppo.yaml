@@ -1,4 +1,8 @@
 # PPO (torchrl ClipPPOLoss + GAE)
+defaults:
+  - ppo_schema   # the typed schema (rbplatform.train.config.PPOConfig)
+  - _self_
+
 total_frames: 200000
 frames_per_batch: 2048     # = env.num_envs x steps per env
 minibatch_size: 256

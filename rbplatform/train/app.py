@@ -45,6 +45,10 @@ def run(cfg: DictConfig) -> dict[str, float]:
     the agent — is built before the MLflow run is created, so a bad run leaves nothing behind.
     """
     config, state, output_dir = _prepare(cfg)
+    if config.algo.name == "sarsa":  # the papers' tabular learner has its own loop
+        from rbplatform.train import sarsa
+
+        return sarsa.run(config, output_dir, _open_run)
     # torch, torchrl and MLflow load only now: --help, --cfg and a bad value answer at once
     import torch
 

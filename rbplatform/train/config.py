@@ -8,6 +8,10 @@ line that names the key, the bad value and what is allowed.
 
 Plugin options (``env.options``, ``agent.options``, ``translator.options``) and bolt specs
 (``bolt.specs``) are free-form: the plugins check them.
+
+``algo`` is a choice: ``algo=ppo`` (:class:`PPOConfig`) or ``algo=sarsa`` (:class:`SarsaConfig`, the
+papers' tabular Sarsa(λ)); each ``conf/algo`` file starts from its schema (``ppo_schema``,
+``sarsa_schema`` in the group ``algo``), and ``algo.name`` says which one a saved config is.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ from rbplatform.errors import RbpError
 
 SCHEMA = "rbp_schema"
 LOSS_CRITIC_TYPES = ("l1", "l2", "smooth_l1")
+TRACES = ("replacing", "accumulating")
 
 
 class ConfigError(RbpError):
@@ -67,12 +72,14 @@ class BoltConfig:
     terminate_on_violation: bool = False
     shaping_base: str = "terminal"
     count_possible: bool = True
+    shield: bool = False  # mask the actions that would make a bolt unsatisfiable (rbplatform.shield)
 
 
 @dataclass
 class PPOConfig:
     """``algo``: PPO (torchrl's ``ClipPPOLoss`` and ``GAE``) and its schedules."""
 
+    name: str = "ppo"
     total_frames: int = MISSING
     frames_per_batch: int = MISSING
     minibatch_size: int = MISSING
@@ -92,6 +99,31 @@ class PPOConfig:
     lr_final: float | None = None
     entropy_coeff_final: float | None = None
     anneal_frames: int | None = None
+
+
+@dataclass
+class SarsaConfig:
+    """``algo=sarsa``: tabular Sarsa(λ) over the discrete observations × automaton states
+    (:mod:`rbplatform.train.sarsa`); it stops at ``total_frames`` or ``total_episodes``, whichever first."""
+
+    name: str = "sarsa"
+    total_frames: int = MISSING
+    total_episodes: int | None = None
+    frames_per_batch: int = MISSING  # frames between logged metrics
+    alpha: float = MISSING  # step size
+    gamma: float = MISSING
+    trace_decay: float = MISSING  # λ
+    traces: str = MISSING  # replacing or accumulating
+    trace_length: int = MISSING  # visits a trace keeps per sub-environment (older ones have decayed away)
+    epsilon: float = MISSING  # ε-greedy exploration, annealed linearly to epsilon_final
+    epsilon_final: float | None = None
+    anneal_episodes: int | None = None  # over this many episodes (null: total_episodes, else no annealing)
+    initial_q: float = 0.0
+    in_keys: list[str] | None = None  # the observations making the state (null: every discrete one)
+    max_table: int = 50_000_000  # entries of the Q-table at most
+
+
+ALGOS = {"ppo": PPOConfig, "sarsa": SarsaConfig}
 
 
 @dataclass
@@ -126,7 +158,7 @@ class TrainConfig:
     fluents: FluentsConfig = field(default_factory=FluentsConfig)
     bolt: BoltConfig = field(default_factory=BoltConfig)
     agent: PluginConfig = field(default_factory=PluginConfig)
-    algo: PPOConfig = field(default_factory=PPOConfig)
+    algo: Any = MISSING  # PPOConfig or SarsaConfig (the conf/algo file's schema)
     logger: LoggerConfig = field(default_factory=LoggerConfig)
     checkpoint: CheckpointConfig = field(default_factory=CheckpointConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
@@ -148,11 +180,19 @@ class TrainConfig:
 
 
 ConfigStore.instance().store(name=SCHEMA, node=TrainConfig)
+ConfigStore.instance().store(group="algo", name="ppo_schema", node=PPOConfig)
+ConfigStore.instance().store(group="algo", name="sarsa_schema", node=SarsaConfig)
 
 
 def _typed(cfg: Any) -> TrainConfig:
     try:
-        return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(TrainConfig), cfg))
+        algo = cfg.get("algo") if isinstance(cfg, Mapping | DictConfig) else None
+        name = algo.get("name", "ppo") if isinstance(algo, Mapping | DictConfig) else "ppo"
+        if name not in ALGOS:
+            raise ConfigError(f"algo.name={name!r}: must be one of {', '.join(ALGOS)}")
+        schema = OmegaConf.structured(TrainConfig)
+        schema.algo = OmegaConf.structured(ALGOS[name])
+        return OmegaConf.to_object(OmegaConf.merge(schema, cfg))
     except OmegaConfBaseException as exc:
         raise ConfigError(f"bad configuration: {exc}".splitlines()[0]) from None
 
@@ -181,6 +221,9 @@ def _need(ok: bool, key: str, value: Any, allowed: str) -> None:
 
 def check(cfg: TrainConfig) -> None:
     """Refuse, with one line naming the key, every value no run can use."""
+    if isinstance(cfg.algo, SarsaConfig):
+        _check_sarsa(cfg)
+        return
     algo, env = cfg.algo, cfg.env
     for key, value in (
         ("algo.total_frames", algo.total_frames),
@@ -253,6 +296,41 @@ def check(cfg: TrainConfig) -> None:
         f"must divide env.num_envs={env.num_envs} (each worker steps as many sub-environments)",
     )
     _check_device(cfg.device)
+
+
+def _check_sarsa(cfg: TrainConfig) -> None:
+    algo = cfg.algo
+    for key, value in (
+        ("algo.total_frames", algo.total_frames),
+        ("algo.frames_per_batch", algo.frames_per_batch),
+        ("algo.trace_length", algo.trace_length),
+        ("algo.max_table", algo.max_table),
+        ("env.num_envs", cfg.env.num_envs),
+        ("threads", cfg.threads),
+    ):
+        _need(value >= 1, key, value, "must be a whole number of at least 1")
+    for key, value in (
+        ("algo.total_episodes", algo.total_episodes),
+        ("algo.anneal_episodes", algo.anneal_episodes),
+    ):
+        _need(value is None or value >= 1, key, value, "must be a whole number of at least 1, or null")
+    _need(0 < algo.alpha <= 1, "algo.alpha", algo.alpha, "must be in (0, 1]")
+    for key, value in (
+        ("algo.gamma", algo.gamma),
+        ("algo.trace_decay", algo.trace_decay),
+        ("algo.epsilon", algo.epsilon),
+        ("algo.epsilon_final", algo.epsilon if algo.epsilon_final is None else algo.epsilon_final),
+    ):
+        _need(0 <= value <= 1, key, value, "must be between 0 and 1")
+    _need(algo.traces in TRACES, "algo.traces", algo.traces, f"must be one of {', '.join(TRACES)}")
+    _need(
+        algo.frames_per_batch % cfg.env.num_envs == 0,
+        "algo.frames_per_batch",
+        algo.frames_per_batch,
+        f"must be a multiple of env.num_envs={cfg.env.num_envs}",
+    )
+    _need(cfg.eval.episodes >= 0, "eval.episodes", cfg.eval.episodes, "must be 0 or more")
+    _need(cfg.device == "cpu", "device", cfg.device, "algo=sarsa runs on cpu (a numpy table)")
 
 
 def _check_device(device: str) -> None:

@@ -13,7 +13,6 @@ env:
     max_steps: 2000
 algo:
   frames_per_batch: 2048
-  minibatch_size: 256
   total_frames: 1000000
 logger:
   experiment_name: breakout_columns_4x4

@@ -9,7 +9,6 @@ defaults:
   - override /agent: mlp
 algo:
   frames_per_batch: 2048
-  minibatch_size: 256
   total_frames: 1000000
 logger:
   experiment_name: cocktail_party

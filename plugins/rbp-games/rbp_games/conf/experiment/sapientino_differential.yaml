@@ -11,7 +11,6 @@ env:
   id: sapientino-differential
 algo:
   frames_per_batch: 2048
-  minibatch_size: 256
   total_frames: 1000000
 logger:
   experiment_name: sapientino_differential
