@@ -1,0 +1,1 @@
+"""rbp-learn's Hydra configs (the ``rbplatform.configs`` entry point): the learned-bolt experiment."""
