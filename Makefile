@@ -24,10 +24,13 @@ system:
 	  else echo "rbplatform needs these system packages (Debian names):$$need; install them first" >&2; exit 1; fi; \
 	fi
 
+# hydra-ray-launcher goes in without its pins (cloudpickle<3, ray[default] and boto3 serve its AWS launcher;
+# hydra/launcher=ray on a running cluster needs none of them): docs/scaling.md
 $(STAMP): pyproject.toml constraints.txt $(wildcard plugins/*/pyproject.toml)
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -c constraints.txt -e ".[test,dev,parallel,server]" $(foreach d,$(PLUGIN_DIRS),-e "$(d)[test]")
+	$(PY) -m pip install -q -c constraints.txt -e ".[test,dev,parallel,server,launchers,ray]" $(foreach d,$(PLUGIN_DIRS),-e "$(d)[test]")
+	$(PY) -m pip install -q --no-deps "hydra-ray-launcher==1.2.2"
 	$(foreach f,$(wildcard plugins/*/tests/originals.txt),$(PY) -m pip install -q --no-deps --ignore-requires-python -r $(f) &&) true
 	@touch $@
 

@@ -43,3 +43,5 @@ hydra:
   callbacks:
     mlflow_sweep:
       _target_: rbplatform.train.sweeps.SweepParentCallback
+      objective: null  # a metric, e.g. eval/bolt_satisfaction: what each sweep job returns to the sweeper
+                       # (hydra/sweeper=optuna optimises it); null: eval/success_rate

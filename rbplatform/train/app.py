@@ -12,7 +12,6 @@ package (the ``rbplatform.configs`` entry points, :mod:`rbplatform.train.configs
 
 from __future__ import annotations
 
-import os
 import signal
 import sys
 from pathlib import Path
@@ -54,11 +53,12 @@ def run(cfg: DictConfig) -> dict[str, float]:
 
     from rbplatform.train.artifacts import log_bolts, log_config, log_learning_curve
     from rbplatform.train.config import flatten
+    from rbplatform.train.launchers import current_job_cores
     from rbplatform.train.ppo import train, update_threads
     from rbplatform.train.setup import build_setup, build_trainee
 
     torch.set_num_threads(config.threads)
-    config.update_threads = update_threads(config.update_threads, _parallel_jobs())
+    config.update_threads = update_threads(config.update_threads, cores=current_job_cores())
     setup = build_setup(config)
     agent = build_trainee(config, setup)
     tracker = _open_run(config, setup, state)
@@ -150,18 +150,6 @@ def _overridden(key: str) -> bool:
     if not HydraConfig.initialized():
         return False
     return any(o.split("=", 1)[0].lstrip("+~") == key for o in HydraConfig.get().overrides.task)
-
-
-def _parallel_jobs() -> int:
-    """How many runs of this sweep share the machine: the joblib launcher's ``n_jobs``, else 1."""
-    hc = HydraConfig.get() if HydraConfig.initialized() else None
-    if hc is None or hc.mode != RunMode.MULTIRUN:
-        return 1
-    jobs = hc.launcher.get("n_jobs")
-    if jobs is None:  # the basic launcher runs one job after the other
-        return 1
-    jobs = int(jobs)
-    return jobs if jobs > 0 else max(1, (os.cpu_count() or 1) + 1 + jobs)  # joblib: -1 is every core
 
 
 def _evaluate_and_log(

@@ -9,7 +9,6 @@ whole state is saved so that a killed run continues where it stopped.
 from __future__ import annotations
 
 import contextlib
-import os
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -30,6 +29,7 @@ from rbplatform.agents import ActorCritic
 from rbplatform.agents.base import unrolled, with_memory
 from rbplatform.train import checkpoint as ckpt
 from rbplatform.train.config import PPOConfig, TrainConfig
+from rbplatform.train.launchers import usable_cores
 from rbplatform.train.setup import Setup, build_setup, build_trainee
 from rbplatform.train.stats import Episodes, EpisodeStats, episode_metrics
 from rbplatform.train.tracking import Tracker
@@ -283,14 +283,16 @@ def make_collector(cfg: TrainConfig, setup: Setup, agent: ActorCritic, frames: i
     return MultiSyncCollector(factories, agent.acting_policy, num_threads=1, cat_results=0, **common)
 
 
-def update_threads(setting: int | str, parallel_jobs: int = 1) -> int:
-    """Torch threads for advantages and minibatch updates; ``auto``: the cores this process may use,
-    shared by ``parallel_jobs`` jobs running side by side, at most 2 (docs/benchmarks.md: more gave nothing
-    at this size)."""
+def update_threads(setting: int | str, parallel_jobs: int = 1, cores: int | None = None) -> int:
+    """Torch threads for advantages and minibatch updates; ``auto``: the job's ``cores`` (by default the
+    cores this process may use, shared by ``parallel_jobs`` jobs running side by side), at most 2
+    (docs/benchmarks.md: more gave nothing at this size). :mod:`rbplatform.train.launchers` counts a sweep
+    job's cores for each Hydra launcher."""
     if setting != "auto":
         return int(setting)
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    return max(1, min(2, cores // max(parallel_jobs, 1)))
+    if cores is None:
+        cores = usable_cores() // max(parallel_jobs, 1)
+    return max(1, min(2, cores))
 
 
 @contextlib.contextmanager
