@@ -23,3 +23,5 @@ normalize_advantage: true
 max_grad_norm: 0.5
 recurrence: 16             # agents with memory: minibatches of chunks of this many consecutive frames
 collector_workers: 1       # >1: MultiSyncCollector with that many env processes
+collector: local           # local: in this process (or collector_workers MultiSyncCollector processes);
+                           # distributed, ray: collector_workers torchrl distributed workers (docs/scaling.md)

@@ -29,6 +29,7 @@ from rbplatform.errors import RbpError
 SCHEMA = "rbp_schema"
 LOSS_CRITIC_TYPES = ("l1", "l2", "smooth_l1")
 TRACES = ("replacing", "accumulating")
+COLLECTORS = ("local", "distributed", "ray")  # algo.collector (rbplatform.train.distributed)
 
 
 class ConfigError(RbpError):
@@ -96,6 +97,7 @@ class PPOConfig:
     max_grad_norm: float = MISSING
     recurrence: int = MISSING
     collector_workers: int = 1
+    collector: str = "local"  # local, distributed (torch.distributed workers) or ray (Ray actors)
     lr_final: float | None = None
     entropy_coeff_final: float | None = None
     anneal_frames: int | None = None
@@ -294,6 +296,12 @@ def check(cfg: TrainConfig) -> None:
         "algo.collector_workers",
         algo.collector_workers,
         f"must divide env.num_envs={env.num_envs} (each worker steps as many sub-environments)",
+    )
+    _need(
+        algo.collector in COLLECTORS,
+        "algo.collector",
+        algo.collector,
+        f"must be one of {', '.join(COLLECTORS)}",
     )
     _check_device(cfg.device)
 
