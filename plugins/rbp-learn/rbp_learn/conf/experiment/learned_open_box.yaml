@@ -10,7 +10,7 @@
 #   rbp-train experiment=learned_open_box 'bolt.specs=[{name: open_box, formula: "F(at_box & X opened_box)"}]'
 # and no bolt (the true bolt observed, paying nothing): the same with bolt.reward=0.
 # The learner is the MiniGrid baselines' CNN on the 7x7 view (agent=minigrid, ~10x cheaper than FiLM; the
-# mission is always "go to the red ball"), 200 K frames: ~4 minutes a run on 2 shared cores.
+# mission is always "go to the red ball"), 100 K frames: 2-7 minutes a run on 2 shared cores.
 defaults:
   - override /env: babyai
   - override /agent: minigrid
@@ -21,6 +21,6 @@ bolt:
 env:
   id: BabyAI-GoToRedBall-v0
 algo:
-  total_frames: 200000
+  total_frames: 100000
 logger:
   experiment_name: learned_open_box
