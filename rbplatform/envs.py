@@ -9,9 +9,12 @@ partial resets and seeding). ``fluents``, when given, is a zero-argument callabl
 ``render_frames(tensordict) -> uint8 [B, H, W, 3]``
     what each sub-environment's agent sees, as pictures (evaluation GIFs need it);
 ``describe_missions(tensordict) -> list[str]``
-    each sub-environment's task in English (GIF captions).
+    each sub-environment's task in English (GIF captions);
+``successor_fluents(tensordict) -> bool [B, n_actions, k]``
+    the ``fluents`` each action would give from each sub-environment's current state, leaving the
+    environment and its extractors as they are (a shield needs it, :mod:`rbplatform.shield`).
 
-Both read an observation tensordict of batch ``[B]`` (as ``reset`` and ``step`` return it).
+All read an observation tensordict of batch ``[B]`` (as ``reset`` and ``step`` return it).
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ from typing import Any, Protocol
 import numpy as np
 from tensordict import TensorDictBase
 
-HOOKS = ("render_frames", "describe_missions")
+HOOKS = ("render_frames", "describe_missions", "successor_fluents")
 
 
 class EnvFactory(Protocol):

@@ -3,7 +3,8 @@
 The environment contract writes :data:`FLUENTS` (only when given a fluent extractor) and :data:`SUCCESS`;
 the :class:`~rbplatform.transform.BoltTransform` consumes the fluents and writes :data:`BOLT_OUTPUTS`;
 training reads :data:`BOLT_POSSIBLE` when the fluents plugin can tell whether a level allows a bolt.
-Agents read observations and :data:`AUTOMATON_ONEHOT` — never :data:`NOT_FOR_AGENTS`.
+Agents read observations, :data:`AUTOMATON_ONEHOT` and, under a shield, :data:`ACTION_MASK` — never
+:data:`NOT_FOR_AGENTS`.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ BOLT_SATISFIED = "bolt_satisfied"  # bool [..., n_bolts]: every rule of the bolt
 BOLT_VIOLATED = "bolt_violated"  # bool [..., n_bolts]: some rule of the bolt is in a dead state
 BOLT_OUTPUTS = (AUTOMATON_STATE, AUTOMATON_ONEHOT, BOLT_REWARD, BOLT_SATISFIED, BOLT_VIOLATED)
 BOLT_POSSIBLE = "bolt_possible"  # bool [..., n_bolts]: the episode's level can satisfy the bolt
+
+ACTION_MASK = "action_mask"  # bool [..., n_actions]: the actions a shield allows (rbplatform.shield)
 
 RECURRENT_STATE = "recurrent_state"  # a recurrent agent's state before this step's observation
 IS_INIT = "is_init"  # torchrl's InitTracker: True on the first step of an episode

@@ -43,6 +43,7 @@ from rbplatform.keys import (
     FLUENTS,
 )
 from rbplatform.presence import PresenceFluents, SplitPresence
+from rbplatform.shield import Shield
 
 
 def _entries(td: TensorDictBase, device: torch.device) -> dict | None:
@@ -261,6 +262,7 @@ def make_env(
     device: str = "cpu",
     count_possible: bool = False,
     keep_fluents: bool = False,
+    shield: bool = False,
     **options: Any,
 ) -> EnvBase:
     """The ``rbplatform.envs`` plugin's environment restrained by ``bolts``: their fluent extractor and a
@@ -268,7 +270,9 @@ def make_env(
 
     With ``count_possible`` the fluents plugins' ``can_satisfy`` hooks also fill ``bolt_possible``
     (:mod:`rbplatform.presence`); with ``keep_fluents`` the bolts' ``fluents`` stay in the output (for
-    recording traces; agents never read them). ``options`` go to the plugin's ``make``.
+    recording traces; agents never read them); with ``shield`` a :class:`~rbplatform.shield.Shield` writes
+    ``action_mask`` (the environment needs the ``successor_fluents`` hook). ``options`` go to the plugin's
+    ``make``.
     """
     make = plugins.load("envs", env_plugin)
     if not isinstance(bolts, Bolt | MultiBolt):
@@ -282,4 +286,11 @@ def make_env(
         fluents = PresenceFluents.of(fluents, multibolt.bolts)
         transforms.insert(0, SplitPresence(len(multibolt)))
     base = make(env_id, num_envs=num_envs, seed=seed, fluents=fluents, device=device, **options)
+    if shield:
+        if getattr(base, "successor_fluents", None) is None:
+            raise BoltError(
+                f"a shield (bolt.shield=true) needs the environment's successor_fluents hook, and the "
+                f"{env_plugin!r} plugin's {type(base).__name__} has none (see rbplatform.envs)"
+            )
+        transforms.append(Shield(multibolt, int(base.action_spec.space.n)))
     return TransformedEnv(base, Compose(*transforms) if len(transforms) > 1 else transforms[0])

@@ -24,7 +24,7 @@ from rbplatform.agents.base import (
     init_linear,
     num_actions,
 )
-from rbplatform.keys import AUTOMATON_ONEHOT, IMAGE, MISSION
+from rbplatform.keys import ACTION_MASK, AUTOMATON_ONEHOT, IMAGE, MISSION
 
 # minigrid's image channels: object type (0-10), colour (0-5), state (0-2); one table for all three
 _CELL_VALUES = 16
@@ -240,4 +240,6 @@ def make_babyai_agent(
         memory=memory,
     )
     in_keys = [IMAGE, MISSION] + ([AUTOMATON_ONEHOT] if a_dim else [])
-    return build_actor_critic(network, in_keys, action_spec, memory=memory)
+    return build_actor_critic(
+        network, in_keys, action_spec, memory=memory, action_mask=ACTION_MASK in observation_spec
+    )

@@ -17,7 +17,7 @@ from torchrl.envs import Compose, EnvBase, InitTracker, TensorDictPrimer, Transf
 from torchrl.modules import ProbabilisticActor, ValueOperator
 
 from rbplatform.errors import RbpError
-from rbplatform.keys import AUTOMATON_ONEHOT, IS_INIT, RECURRENT_STATE
+from rbplatform.keys import ACTION_MASK, AUTOMATON_ONEHOT, IS_INIT, RECURRENT_STATE
 
 
 class AgentError(RbpError):
@@ -115,9 +115,10 @@ class SharedForward(nn.Module):
     grad mode is the same — so the result is exactly what a fresh pass would compute.
     """
 
-    def __init__(self, network: nn.Module):
+    def __init__(self, network: nn.Module, masked: bool = False):
         super().__init__()
         self.network = network
+        self.masked = masked  # the last input is an action mask: masked actions' logits become the minimum
         self._memo: tuple[tuple[torch.Tensor, ...], tuple[int, ...], tuple[torch.Tensor, ...]] | None = None
         self._parameters_seen: tuple[torch.Tensor, ...] | None = None
         self._memories = [m for m in network.modules() if isinstance(m, Memory)]
@@ -142,7 +143,13 @@ class SharedForward(nn.Module):
             and memo[1] == versions
         ):
             return memo[2]
-        outputs = tuple(self.network(*inputs))
+        if self.masked:
+            *inputs_, mask = inputs
+            outputs = tuple(self.network(*inputs_))
+            logits = outputs[0]
+            outputs = (logits.masked_fill(~mask, torch.finfo(logits.dtype).min), *outputs[1:])
+        else:
+            outputs = tuple(self.network(*inputs))
         self._memo = (inputs, versions, outputs)
         return outputs
 
@@ -200,15 +207,26 @@ class Sampler(TensorDictModuleBase):
 
 
 def build_actor_critic(
-    network: nn.Module, in_keys: Sequence[str], action_spec: TensorSpec, memory: int = 0
+    network: nn.Module,
+    in_keys: Sequence[str],
+    action_spec: TensorSpec,
+    memory: int = 0,
+    action_mask: bool = False,
 ) -> ActorCritic:
     """Wrap ``network(*inputs) -> (logits, value)`` as a categorical torchrl policy and value operator.
 
     With ``memory``, the network also reads ``recurrent_state`` and ``is_init`` (after ``in_keys``) and
-    returns the next state third, which the policy writes to ``("next", "recurrent_state")``.
+    returns the next state third, which the policy writes to ``("next", "recurrent_state")``. With
+    ``action_mask`` the policy also reads ``action_mask`` (a shield's, :mod:`rbplatform.shield`) and gives
+    the actions it masks probability 0; the network never sees it. Pass
+    ``action_mask=ACTION_MASK in observation_spec``.
     """
-    in_keys = list(in_keys) + ([RECURRENT_STATE, IS_INIT] if memory else [])
-    shared = SharedForward(network)
+    in_keys = (
+        list(in_keys)
+        + ([RECURRENT_STATE, IS_INIT] if memory else [])
+        + ([ACTION_MASK] if action_mask else [])
+    )
+    shared = SharedForward(network, masked=action_mask)
     if memory:
         logits = TensorDictModule(
             _Head(shared, (0, 2)), in_keys=in_keys, out_keys=["logits", ("next", RECURRENT_STATE)]

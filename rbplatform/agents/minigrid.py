@@ -26,7 +26,7 @@ from rbplatform.agents.base import (
     init_linear,
     num_actions,
 )
-from rbplatform.keys import AUTOMATON_ONEHOT, IMAGE, MISSION
+from rbplatform.keys import ACTION_MASK, AUTOMATON_ONEHOT, IMAGE, MISSION
 
 
 class SpanningConv2d(nn.Conv2d):
@@ -132,4 +132,4 @@ def make_minigrid_agent(
         head_hidden=head_hidden,
     )
     in_keys = [IMAGE] + ([MISSION] if text else []) + ([AUTOMATON_ONEHOT] if a_dim else [])
-    return build_actor_critic(network, in_keys, action_spec)
+    return build_actor_critic(network, in_keys, action_spec, action_mask=ACTION_MASK in observation_spec)

@@ -4,8 +4,8 @@
 default every observation key of the environment's spec except what the environment and the bolts write
 besides observations (:data:`NOT_INPUTS`: ``rbplatform.keys.NOT_FOR_AGENTS`` — ``fluents``, ``success``,
 ``automaton_state``, ``bolt_*`` —, the ``mission`` text tokens, and an agent's own ``recurrent_state`` /
-``is_init``), in the spec's order; then ``automaton_onehot`` when the environment has bolts — agents read
-the automaton only through it.
+``is_init``, a shield's ``action_mask``), in the spec's order; then ``automaton_onehot`` when the
+environment has bolts — agents read the automaton only through it. Under a shield the policy obeys the mask.
 
 **How it encodes them.** Each key is encoded from its spec, over the dimensions after the batch ones, and the
 encodings are concatenated into the input vector of both heads:
@@ -65,7 +65,15 @@ log = logging.getLogger(__name__)
 # other bolt_* key), the mission text, and what an agent's own wrapper adds: names or fnmatch patterns; the
 # automaton one-hot is read, but added last
 NOT_INPUTS = frozenset(
-    {*keys.NOT_FOR_AGENTS, "bolt_*", keys.MISSION, keys.AUTOMATON_ONEHOT, keys.RECURRENT_STATE, keys.IS_INIT}
+    {
+        *keys.NOT_FOR_AGENTS,
+        "bolt_*",
+        keys.MISSION,
+        keys.AUTOMATON_ONEHOT,
+        keys.RECURRENT_STATE,
+        keys.IS_INIT,
+        keys.ACTION_MASK,
+    }
 )
 MAX_CATEGORIES = 256  # the most values per element an integer key may take to be one-hot encoded
 WIDE_INPUT = 4096  # one-hot inputs wider than this are warned about
@@ -299,4 +307,4 @@ def make_mlp_agent(
             stacklevel=2,
         )
     log.info(network.summary)
-    return build_actor_critic(network, read, action_spec)
+    return build_actor_critic(network, read, action_spec, action_mask=keys.ACTION_MASK in observation_spec)

@@ -22,6 +22,7 @@ from torchrl.envs.utils import check_env_specs
 
 from rbplatform.errors import RbpError
 from rbplatform.fluents import FluentExtractor
+from rbplatform.keys import FLUENTS
 from rbplatform.testing.common import (
     Contract,
     attempt,
@@ -387,4 +388,38 @@ class EnvContract(Contract):
                 and all(isinstance(m, str) and m.strip() for m in missions),
                 "describe_missions(tensordict) gives one non-empty string per row",
                 f"{self._where(n, False)}, {when}: {missions!r}",
+            )
+
+    def test_successor_fluents_hook(self) -> None:
+        """Each action's predicted fluents are what stepping with that action then gives, and predicting
+        changes nothing (the same rollout follows as without predictions)."""
+        if not self.fluents_plugin:
+            pytest.skip("no fluents plugin: successor_fluents predicts fluents")
+        n = max(2, self.num_envs)
+        env = self.make_env(num_envs=n, seed=self.seed, with_fluents=True)
+        if not callable(getattr(env, "successor_fluents", None)):
+            pytest.skip(f"{type(env).__name__} has no successor_fluents (an optional hook)")
+        twin = self.make_env(num_envs=n, seed=self.seed, with_fluents=True)
+        k, actions = len(self.fluent_atoms()), int(env.action_spec.space.n)
+        root, twin_root = env.reset(), twin.reset()
+        for t, action in enumerate(random_actions(env.action_spec, 12, self.seed), start=1):
+            predicted = np.asarray(env.successor_fluents(root))
+            expect(
+                predicted.dtype == np.bool_ and predicted.shape == (n, actions, k),
+                f"successor_fluents(tensordict) gives bool [B, {actions} actions, {k} atoms]",
+                f"{self._where(n, True)}, step {t}: {predicted.dtype} {list(predicted.shape)}",
+            )
+            transition, root = step(env, root, action)
+            twin_transition, twin_root = step(twin, twin_root, action)
+            got = transition["next", FLUENTS].numpy(force=True)
+            chosen = predicted[np.arange(n), action.reshape(-1).numpy(force=True)]
+            expect(
+                (chosen == got).all(),
+                "the fluents predicted for the action taken are those the step gives",
+                f"{self._where(n, True)}, step {t}: predicted {chosen.tolist()}, got {got.tolist()}",
+            )
+            expect(
+                (twin_transition["next", FLUENTS] == transition["next", FLUENTS]).all(),
+                "predicting changes nothing: an env that was never asked steps the same",
+                f"{self._where(n, True)}, step {t}",
             )

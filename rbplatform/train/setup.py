@@ -55,6 +55,8 @@ def build_setup(cfg: TrainConfig) -> Setup:
         if any(b.sentences for b in bolts):
             used.append(("translators", translator.plugin))
     count_possible = bolt.count_possible and checkable(bolts)
+    if bolt.shield and not bolts:
+        raise ConfigError("bolt.shield=true: there is no bolt to shield (bolt.specs is empty)")
 
     def make(num_envs: int | None = None, seed: int | None = None, keep_fluents: bool = False) -> EnvBase:
         return make_env(
@@ -66,6 +68,7 @@ def build_setup(cfg: TrainConfig) -> Setup:
             device=cfg.device,
             count_possible=count_possible,
             keep_fluents=keep_fluents,
+            shield=bolt.shield,
             **env.options,
         )
 

@@ -27,6 +27,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Binary, Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
+from rbp_babyai import lookahead
 from rbp_babyai.blocks import Arrays, Block, RemoteBlock
 from rbp_babyai.mission import MAX_MISSION_TOKENS, VOCAB_SIZE, detokenize
 from rbplatform.errors import RbpError
@@ -206,11 +207,21 @@ class BabyAIEnv(EnvBase):
         """The current mission text of every sub-environment."""
         return list(self._missions)
 
-    # -- the optional hooks of the environment contract (evaluation GIFs) ----------------------------
+    # -- the optional hooks of the environment contract (evaluation GIFs, shields) --------------------
     def render_frames(self, tensordict: TensorDictBase) -> np.ndarray:
         """uint8 ``[B, H, W, 3]``: each row's 7×7 view drawn as minigrid draws it (the agent at the bottom
         centre, facing up)."""
         return np.stack([view_frame(image) for image in tensordict.get(IMAGE).numpy(force=True)])
+
+    def successor_fluents(self, tensordict: TensorDictBase) -> np.ndarray:
+        """bool ``[B, 7, k]``: the fluents each action would give from each level's current state, the
+        levels and their extractors left as they are (:mod:`rbp_babyai.lookahead`; a shield reads it)."""
+        if self._remote:
+            raise RbpError("successor_fluents reads the levels in this process: use workers=1 with a shield")
+        if not self._local.extractors:
+            raise RbpError("successor_fluents: the environment was made without fluents")
+        pairs = zip(self._local.envs, self._local.extractors, strict=True)
+        return np.stack([lookahead.successor_fluents(env, extractor) for env, extractor in pairs])
 
     def describe_missions(self, tensordict: TensorDictBase) -> list[str]:
         """Each row's mission in words, from its token ids."""

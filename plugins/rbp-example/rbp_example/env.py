@@ -10,6 +10,7 @@ torch.Size([4, 10])
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -114,6 +115,20 @@ class CorridorEnv(EnvBase):
             },
             self.batch_size,
         )
+
+    def successor_fluents(self, tensordict: TensorDictBase) -> np.ndarray:
+        """bool ``[B, 2, k]``: the fluents that moving left (0) and right (1) would give from each corridor
+        (the optional hook a shield reads; nothing is changed)."""
+        if not self.extractors:
+            raise RbpError("successor_fluents: the corridor was made without fluents")
+        out = []
+        for corridor, extractor in zip(self.corridors, self.extractors, strict=True):
+            rows = []
+            for action, move in enumerate((-1, 1)):
+                ahead = Corridor(corridor.length, min(max(corridor.position + move, 0), corridor.length - 1))
+                rows.append(copy.copy(extractor).step(ahead, action))
+            out.append(np.stack(rows))
+        return np.stack(out)
 
     def _set_seed(self, seed: int | None) -> None:
         """The corridor is deterministic; the seed only matters for sampled actions."""
