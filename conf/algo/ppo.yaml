@@ -18,6 +18,10 @@ lr_final: null
 entropy_coeff_final: null
 anneal_frames: null
 critic_coeff: 0.5
+# counterfactual automaton experience: a critic loss on K other automaton states per frame, weight c (0: off;
+# rbplatform/train/counterfactual.py)
+counterfactual_coeff: 0.0
+counterfactual_states: 2
 loss_critic_type: l2
 normalize_advantage: true
 max_grad_norm: 0.5

@@ -101,6 +101,8 @@ class PPOConfig:
     lr_final: float | None = None
     entropy_coeff_final: float | None = None
     anneal_frames: int | None = None
+    counterfactual_coeff: float = 0.0  # critic loss at other automaton states (train.counterfactual)
+    counterfactual_states: int = 2  # automaton states sampled per frame for it
 
 
 @dataclass
@@ -234,6 +236,7 @@ def check(cfg: TrainConfig) -> None:
         ("algo.epochs", algo.epochs),
         ("algo.recurrence", algo.recurrence),
         ("algo.collector_workers", algo.collector_workers),
+        ("algo.counterfactual_states", algo.counterfactual_states),
         ("env.num_envs", env.num_envs),
         ("threads", cfg.threads),
         ("checkpoint.every", cfg.checkpoint.every),
@@ -251,6 +254,7 @@ def check(cfg: TrainConfig) -> None:
     for key, value in (
         ("algo.entropy_coeff", algo.entropy_coeff),
         ("algo.critic_coeff", algo.critic_coeff),
+        ("algo.counterfactual_coeff", algo.counterfactual_coeff),
         ("eval.episodes", cfg.eval.episodes),
         ("eval.gif_episodes", cfg.eval.gif_episodes),
     ):

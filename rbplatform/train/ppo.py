@@ -9,6 +9,7 @@ whole state is saved so that a killed run continues where it stopped.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -27,8 +28,11 @@ from tqdm import tqdm
 
 from rbplatform.agents import ActorCritic
 from rbplatform.agents.base import unrolled, with_memory
+from rbplatform.bolt_tables import BoltTables
+from rbplatform.bolts import MultiBolt
 from rbplatform.train import checkpoint as ckpt
 from rbplatform.train.config import PPOConfig, TrainConfig
+from rbplatform.train.counterfactual import CounterfactualCritic
 from rbplatform.train.launchers import usable_cores
 from rbplatform.train.setup import Setup, build_setup, build_trainee
 from rbplatform.train.stats import Episodes, EpisodeStats, episode_metrics
@@ -42,6 +46,7 @@ LOSS_TERMS = (
     "kl_approx",
     "clip_fraction",
     "explained_variance",
+    "loss_counterfactual",
 )
 
 
@@ -88,7 +93,10 @@ def train(
     if setup is None or agent is None:
         setup = setup or build_setup(cfg)
         agent = agent or build_trainee(cfg, setup)
-    learner = Learner(algo, agent, update_threads(cfg.update_threads))
+    counterfactual = counterfactual_critic(algo, agent, setup)
+    learner = Learner(algo, agent, update_threads(cfg.update_threads), counterfactual)
+    if counterfactual is not None:  # the learner replays the frames' fluents (agents still never read them)
+        setup = dataclasses.replace(setup, make_env=partial(setup.make_env, keep_fluents=True))
     done = Progress()
     if resume is not None:
         done = learner.restore(resume, tracker)
@@ -150,9 +158,16 @@ def train(
 class Learner:
     """The PPO loss, GAE, Adam and the schedules of one run: what turns a batch into an update."""
 
-    def __init__(self, algo: PPOConfig, agent: ActorCritic, threads: int):
+    def __init__(
+        self,
+        algo: PPOConfig,
+        agent: ActorCritic,
+        threads: int,
+        counterfactual: CounterfactualCritic | None = None,
+    ):
         self.algo = algo
         self.agent = agent
+        self.counterfactual = counterfactual
         self.threads = threads  # torch threads for advantages and minibatch updates
         self.chunk = algo.recurrence if agent.memory else 1  # minibatches of chunks of consecutive frames
         self.loss = ClipPPOLoss(
@@ -171,7 +186,7 @@ class Learner:
         self.parameters = list(agent.parameters())
         # fused: Adam's update of every parameter in one kernel (the same update, less dispatch)
         self.optimizer = torch.optim.Adam(self.parameters, lr=algo.lr, eps=algo.adam_eps, fused=True)
-        self.keys = minibatch_keys(self.loss)
+        self.keys = minibatch_keys(self.loss) + (counterfactual.keys if counterfactual else [])
         self.anneal_over = algo.anneal_frames or algo.total_frames
 
     def set_schedules(self, frames: int) -> None:
@@ -200,6 +215,9 @@ class Learner:
                 with unrolled(self.agent.network) if self.agent.memory else contextlib.nullcontext():
                     out = self.loss(minibatch)
                 loss = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
+                if self.counterfactual is not None:
+                    out["loss_counterfactual"] = self.counterfactual.loss(minibatch)
+                    loss = loss + out["loss_counterfactual"]
                 self.optimizer.zero_grad(set_to_none=True)
                 loss.backward()
                 grad_norms.append(
@@ -231,6 +249,16 @@ class Learner:
         if tracker:
             tracker.replay(state.pending_metrics)
         return Progress(state.update, state.frames, state.episodes, list(state.history))
+
+
+def counterfactual_critic(algo: PPOConfig, agent: ActorCritic, setup: Setup) -> CounterfactualCritic | None:
+    """The counterfactual critic loss ``algo.counterfactual_coeff`` asks for (None: off, or no bolts)."""
+    if not algo.counterfactual_coeff or not setup.bolts:
+        return None
+    tables = BoltTables(MultiBolt(setup.bolts))
+    return CounterfactualCritic(
+        agent, tables, algo.gamma, algo.counterfactual_coeff, algo.counterfactual_states
+    )
 
 
 def save_checkpoint(
