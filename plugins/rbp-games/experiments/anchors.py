@@ -31,8 +31,11 @@ def first_reaching(satisfied: np.ndarray, window: int, threshold: float) -> int 
     return int(hits[0]) + window if hits.size else None
 
 
-def one_run(algo: str, overrides: list[str], seed: int, episodes: int, out: str) -> tuple[np.ndarray, int]:
-    """Each finished episode's bolt satisfaction, in order; the frames it took."""
+def one_run(
+    algo: str, overrides: list[str], seed: int, episodes: int, out: str, seconds: float
+) -> tuple[np.ndarray, int]:
+    """Each finished episode's bolt satisfaction, in order; the frames it took (PPO: stopped after
+    ``seconds`` of wall-clock time too)."""
     if algo == "sarsa":
         from rbplatform.train import sarsa
 
@@ -44,10 +47,11 @@ def one_run(algo: str, overrides: list[str], seed: int, episodes: int, out: str)
     cfg = resolve(compose([*overrides, f"seed={seed}", "eval.episodes=0"]))
     setup = build_setup(cfg)
     parts: list[np.ndarray] = []
+    deadline = time.perf_counter() + seconds
 
     def on_batch(ended, _metrics) -> bool:
         parts.append(ended.bolt_satisfied[:, 0].numpy())
-        return sum(map(len, parts)) >= episodes
+        return sum(map(len, parts)) >= episodes or time.perf_counter() > deadline
 
     result = train(cfg, out, setup=setup, agent=build_trainee(cfg, setup), on_batch=on_batch, progress=False)
     return np.concatenate(parts), result.frames
@@ -62,12 +66,15 @@ def main() -> None:
     parser.add_argument("--threshold", type=float, default=0.9)
     parser.add_argument("--out", default="outputs/anchors")
     parser.add_argument("--json", default=None)
+    parser.add_argument("--max-seconds", type=float, default=float("inf"), help="PPO: wall-clock cap a run")
     parser.add_argument("overrides", nargs="*")
     args = parser.parse_args()
     reached = []
     for seed in args.seeds:
         start = time.perf_counter()
-        satisfied, frames = one_run(args.algo, args.overrides, seed, args.episodes, f"{args.out}/{seed}")
+        satisfied, frames = one_run(
+            args.algo, args.overrides, seed, args.episodes, f"{args.out}/{seed}", args.max_seconds
+        )
         seconds = time.perf_counter() - start
         at = first_reaching(satisfied, args.window, args.threshold)
         final = float(satisfied[-args.window :].mean())
