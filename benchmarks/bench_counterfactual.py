@@ -45,7 +45,7 @@ def one_run(seed: int, coeff: float, args: argparse.Namespace) -> dict:
         *OVERRIDES,
         f'bolt.specs=[{{name: two, formula: "{args.formula}"}}]',
         f"env.id={args.env}",
-        f"env.options.max_steps={args.max_steps}",
+        f"+env.options.max_steps={args.max_steps}",
         f"seed={seed}",
         f"algo.total_frames={args.frames}",
         f"algo.counterfactual_coeff={coeff}",
