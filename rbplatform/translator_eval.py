@@ -177,6 +177,21 @@ class Report:
         return self.correct / self.total if self.total else 0.0
 
     @property
+    def answered(self) -> int:
+        """Examples the translator gave a formula for (the rest it refused with an error)."""
+        return sum(o.error is None for o in self.outcomes)
+
+    @property
+    def coverage(self) -> float:
+        return self.answered / self.total if self.total else 0.0
+
+    @property
+    def precision(self) -> float:
+        """Of the examples it answered, the fraction answered right: a wrong formula trains a wrong bolt,
+        so a translator should refuse rather than guess."""
+        return self.correct / self.answered if self.answered else 0.0
+
+    @property
     def failures(self) -> list[Outcome]:
         return [o for o in self.outcomes if not o.correct]
 
@@ -196,12 +211,19 @@ class Report:
         }
 
     def categories(self) -> dict[str, dict[str, float]]:
-        totals, rights = Counter(), Counter()
+        totals, rights, answers = Counter(), Counter(), Counter()
         for o in self.outcomes:
             totals[o.example.category] += 1
             rights[o.example.category] += o.correct
+            answers[o.example.category] += o.error is None
         return {
-            c: {"total": totals[c], "correct": rights[c], "accuracy": rights[c] / totals[c]}
+            c: {
+                "total": totals[c],
+                "correct": rights[c],
+                "accuracy": rights[c] / totals[c],
+                "answered": answers[c],
+                "precision": rights[c] / answers[c] if answers[c] else 0.0,
+            }
             for c in sorted(totals)
         }
 
@@ -215,6 +237,9 @@ class Report:
             "accuracy": self.accuracy,
             "any_reading_accuracy": sum(o.any_reading_correct for o in self.outcomes) / max(1, self.total),
             "errors": sum(o.error is not None for o in self.outcomes),
+            "answered": self.answered,
+            "coverage": self.coverage,
+            "precision": self.precision,
             "sentences_per_second": self.sentences_per_second,
             "latency_ms": self.latency_ms(),
             "translate_seconds": self.translate_seconds,
@@ -229,6 +254,8 @@ class Report:
         lines = [
             f"translator {self.translator} on {self.dataset}: {self.correct}/{self.total} correct "
             f"({100 * self.accuracy:.1f}%), {sum(o.error is not None for o in self.outcomes)} untranslatable",
+            f"answered {self.answered}/{self.total} (coverage {100 * self.coverage:.1f}%), of which "
+            f"{self.correct} right (precision {100 * self.precision:.1f}%)",
             f"speed: {self.sentences_per_second:.0f} sentences/s; latency median {lat['median']:.3f} ms, "
             f"p95 {lat['p95']:.3f} ms, max {lat['max']:.3f} ms",
         ]
@@ -238,6 +265,7 @@ class Report:
             lines.append("per category:")
             lines += [
                 f"  {c.ljust(width)}  {int(s['correct'])}/{int(s['total'])}  {100 * s['accuracy']:.1f}%"
+                f"  (precision {100 * s['precision']:.1f}% of {int(s['answered'])} answered)"
                 for c, s in cats.items()
             ]
         failures = self.failures

@@ -42,7 +42,13 @@ def test_eval_json(capsys):
     report = json.loads(capsys.readouterr().out)
     assert report["translator"] == "cfg" and report["total"] == len(load_dataset(BOLTS))
     assert report["correct"] == len(BABY_LANGUAGE)
-    assert report["categories"]["baby-language"] == {"total": 4, "correct": 4, "accuracy": 1.0}
+    assert report["categories"]["baby-language"] == {
+        "total": 4,
+        "correct": 4,
+        "accuracy": 1.0,
+        "answered": 4,
+        "precision": 1.0,
+    }
     failed = {f["nl"] for f in report["failures"]}
     assert failed.isdisjoint(BABY_LANGUAGE)
     assert all("error" in f for f in report["failures"])  # cfg refuses what it cannot parse; never guesses
@@ -58,7 +64,12 @@ def test_eval_text_and_min_accuracy(capsys):
         f"translator cfg on {BOLTS}: {len(BABY_LANGUAGE)}/{n} correct "
         f"({100 * len(BABY_LANGUAGE) / n:.1f}%), {n - len(BABY_LANGUAGE)} untranslatable"
     )
-    assert out[1].startswith("speed: ")
+    answered = len(BABY_LANGUAGE)  # cfg refuses what is not Baby Language, and is right on the rest
+    assert (
+        out[1] == f"answered {answered}/{n} (coverage {100 * answered / n:.1f}%), of which {answered} right "
+        "(precision 100.0%)"
+    )
+    assert out[2].startswith("speed: ")
     assert "per category:" in out
 
 

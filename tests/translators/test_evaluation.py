@@ -132,11 +132,14 @@ def test_report():
     report = evaluate_translator(table, examples, dataset="demo")
     assert (report.total, report.correct, report.accuracy) == (4, 2, 0.5)
     assert report.categories() == {
-        "conj": {"total": 3, "correct": 1, "accuracy": 1 / 3},
-        "seq": {"total": 1, "correct": 1, "accuracy": 1.0},
+        "conj": {"total": 3, "correct": 1, "accuracy": 1 / 3, "answered": 2, "precision": 0.5},
+        "seq": {"total": 1, "correct": 1, "accuracy": 1.0, "answered": 1, "precision": 1.0},
     }
+    # three answered, two of them right: a refusal lowers coverage, a wrong formula precision
+    assert (report.answered, report.coverage, report.precision) == (3, 0.75, 2 / 3)
     d = report.as_dict()
     assert d["any_reading_accuracy"] == 0.75 and d["errors"] == 1
+    assert (d["answered"], d["coverage"], d["precision"]) == (3, 0.75, 2 / 3)
     assert d["failures"] == [
         {
             "line": 2,
@@ -163,5 +166,7 @@ def test_report():
     json.dumps(d)  # the JSON output is serialisable
     text = report.render()
     assert text.splitlines()[0] == "translator table on demo: 2/4 correct (50.0%), 1 untranslatable"
+    assert text.splitlines()[1] == "answered 3/4 (coverage 75.0%), of which 2 right (precision 66.7%)"
+    assert "  conj  1/3  33.3%  (precision 50.0% of 2 answered)" in text
     assert "    shortest distinguishing trace: {b}, {a} (accepted by the gold only)" in text
     assert "    error: not in the table (column 1, 'unknown')" in text
