@@ -288,7 +288,8 @@ def _agent_env(make_env: Callable[..., Any], memory: int, **kwargs: Any):
 
 
 def make_collector(cfg: TrainConfig, setup: Setup, agent: ActorCritic, frames: int, seed: int):
-    """One in-process collector, or ``algo.collector_workers`` synchronous worker processes."""
+    """One in-process collector, ``algo.collector_workers`` synchronous worker processes, or as many
+    workers of a distributed collector (``algo.collector``: :mod:`rbplatform.train.distributed`)."""
     algo = cfg.algo
     common = dict(
         frames_per_batch=algo.frames_per_batch,
@@ -300,7 +301,7 @@ def make_collector(cfg: TrainConfig, setup: Setup, agent: ActorCritic, frames: i
         device=cfg.device,
         trust_policy=True,
     )
-    if algo.collector_workers <= 1:
+    if algo.collector_workers <= 1 and algo.collector == "local":
         env = agent.wrap_env(setup.make_env(seed=seed))
         return Collector(env, agent.acting_policy, track_traj_ids=False, **common)
     per_worker = cfg.env.num_envs // algo.collector_workers
@@ -308,6 +309,16 @@ def make_collector(cfg: TrainConfig, setup: Setup, agent: ActorCritic, frames: i
         partial(_agent_env, setup.make_env, agent.memory, num_envs=per_worker, seed=seed + 1000 * i)
         for i in range(algo.collector_workers)
     ]
+    if algo.collector != "local":
+        from rbplatform.train.distributed import distributed_collector
+
+        worker = dict(track_traj_ids=False, auto_register_policy_transforms=False, trust_policy=True)
+        device = common.pop("device")
+        for key in ("auto_register_policy_transforms", "trust_policy"):
+            common.pop(key)
+        return distributed_collector(
+            algo.collector, factories, agent.acting_policy, worker, device=device, **common
+        )
     return MultiSyncCollector(factories, agent.acting_policy, num_threads=1, cat_results=0, **common)
 
 
