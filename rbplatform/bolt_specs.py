@@ -9,7 +9,8 @@ use. The bolt config's reward keys (:data:`DEFAULT_KEYS`) are defaults every spe
 The built-in ``rules`` plugin (:func:`rules_bolt`) reads ``sentence`` / ``sentences`` (translated by the
 configured translator into formulas over the fluents plugin's vocabulary), ``formula`` / ``formulas`` or
 ``dfa`` / ``dfas`` (DFA JSON files, as ``rbp compile --format json`` and ``rbp learn-bolt`` write them; a
-relative path is read from the directory the program was started in), one rule each; ``reward`` (one
+relative path is read from the directory the program was started in, ``pkg://PACKAGE/PATH`` from inside an
+installed package), one rule each; ``reward`` (one
 number, or one per rule), ``reading: N`` (the N-th reading, best first, of an ambiguous sentence) and the
 reward keys.
 
@@ -134,13 +135,41 @@ def rules_bolt(spec: Mapping[str, Any], context: BoltContext) -> Bolt:
 
 
 def _dfa_rule(text: str, reward: float) -> Rule:
-    """The rule of a DFA file; a relative path is read from the directory the program started in."""
+    """The rule of a DFA file; a relative path is read from the directory the program started in, and
+    ``pkg://PACKAGE/PATH`` from an installed package (a plugin shipping a learned bolt)."""
     from rbplatform.logic import load_dfa
 
-    path = Path(text).expanduser()
-    if not path.is_absolute():
-        path = start_directory() / path
-    return Rule(f"<dfa from {path.name}>", reward, load_dfa(path), source=str(path))
+    if text.startswith(PACKAGE_PREFIX):
+        path = package_file(text)
+    else:
+        path = Path(text).expanduser()
+        if not path.is_absolute():
+            path = start_directory() / path
+    return Rule(
+        f"<dfa from {path.name}>",
+        reward,
+        load_dfa(path),
+        source=text if text.startswith(PACKAGE_PREFIX) else str(path),
+    )
+
+
+PACKAGE_PREFIX = "pkg://"
+
+
+def package_file(text: str) -> Path:
+    """The file ``pkg://PACKAGE/PATH`` names inside an installed (importable) package."""
+    import importlib.resources
+
+    package, _, inside = text.removeprefix(PACKAGE_PREFIX).partition("/")
+    if not package or not inside:
+        raise BoltError(
+            f"{text!r}: a package file is pkg://PACKAGE/PATH, e.g. pkg://rbp_learn/data/bolt.json"
+        )
+    try:
+        root = importlib.resources.files(package)
+    except ModuleNotFoundError:
+        raise BoltError(f"{text!r}: no installed package {package!r}") from None
+    return Path(str(root.joinpath(inside)))
 
 
 def start_directory() -> Path:

@@ -31,6 +31,14 @@ def test_a_dfa_file_is_a_rule_that_remembers_its_file_and_provenance(tmp_path, m
     assert run_trace(bolt, [{"at_green"}, {"at_blue"}, {"at_green"}, {"at_blue"}]).returns == (2.0,)
 
 
+def test_a_dfa_file_inside_an_installed_package() -> None:
+    """pkg://PACKAGE/PATH: a plugin ships a learned bolt that a preset installs from anywhere."""
+    shipped = "pkg://rbp_learn/data/learned_open_box.json"
+    (bolt,) = build_bolts({"specs": [{"name": "open_box", "dfa": shipped}]}, BoltContext("babyai"))
+    assert bolt.rules[0].source == shipped and bolt.atoms == ("at_box", "opened_box")
+    assert run_trace(bolt, [{"at_box"}, {"opened_box"}]).satisfied[-1] == (True,)
+
+
 def test_several_files_are_one_rule_each_with_a_reward_each(tmp_path) -> None:
     files = [str(_write(tmp_path / "a.json", "F at_red")), str(_write(tmp_path / "b.json", "G !at_yellow"))]
     (bolt,) = build_bolts(
@@ -51,6 +59,9 @@ def test_several_files_are_one_rule_each_with_a_reward_each(tmp_path) -> None:
             r"give either a sentence \(English\) or a formula, or a dfa",
         ),
         ({"dfas": []}, "dfa/dfas must be a non-empty string or list of strings"),
+        ({"dfa": "pkg://no_such_package/bolt.json"}, "no installed package 'no_such_package'"),
+        ({"dfa": "pkg://rbp_example"}, "a package file is pkg://PACKAGE/PATH"),
+        ({"dfa": "pkg://rbp_example/no_such_bolt.json"}, r"cannot read the DFA file .*no_such_bolt.json"),
     ],
 )
 def test_a_bad_dfa_spec_is_one_message_naming_it(tmp_path, monkeypatch, spec, message) -> None:

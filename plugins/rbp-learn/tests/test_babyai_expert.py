@@ -71,5 +71,12 @@ def test_the_preset_installs_the_learned_dfa_on_the_cnn_learner() -> None:
 
     assert "learned_open_box" in group_options("experiment")
     cfg = compose(["experiment=learned_open_box"])
-    assert [dict(s) for s in cfg.bolt.specs] == [{"name": "open_box", "dfa": "learned_open_box.json"}]
+    shipped = "pkg://rbp_learn/data/learned_open_box.json"  # the DFA the preset's comment says how to learn
+    assert [dict(s) for s in cfg.bolt.specs] == [{"name": "open_box", "dfa": shipped}]
     assert cfg.env.id == "BabyAI-GoToRedBall-v0" and cfg.agent.plugin == "minigrid"
+    from rbplatform.train.config import resolve
+    from rbplatform.train.setup import build_setup
+
+    (bolt,) = build_setup(resolve(cfg)).bolts
+    assert bolt.atoms == ("at_box", "opened_box") and bolt.rules[0].source == shipped
+    assert bolt.rules[0].dfa.extra["provenance"]["algorithm"] == "rpni"

@@ -1,7 +1,8 @@
 # @package _global_
 # The experiment of De Giacomo et al., ICAPS 2020, on BabyAI (docs/learned-bolts.md): a bolt learned from an
 # expert's fluent traces (the full-state planner of rbp_learn.babyai_expert, by rbp learn-bolt) installed on
-# PPO with its egocentric view. Make the DFA first, in the folder you train from:
+# PPO with its egocentric view. The plugin ships the DFA these two commands learned (rbp_learn/data, its
+# provenance inside); to learn your own, run them and pass it with bolt.specs.0.dfa=learned_open_box.json:
 #   python -m rbp_learn.babyai_expert --episodes 300 --out expert.jsonl
 #   rbp learn-bolt expert.jsonl --atoms at_box,opened_box --goal-at-end \
 #     --domain 'G(!(at_box & opened_box) & (!at_box -> WX !opened_box))' --out learned_open_box.json
@@ -17,7 +18,7 @@ defaults:
 bolt:
   specs:
     - name: open_box
-      dfa: learned_open_box.json
+      dfa: pkg://rbp_learn/data/learned_open_box.json
 env:
   id: BabyAI-GoToRedBall-v0
 algo:
