@@ -99,7 +99,25 @@ def goal_dfas(goal: Bolt | MultiBolt | Iterable[Bolt] | str | DFA) -> list[DFA]:
     return [rule.dfa for bolt in as_multibolt(goal).bolts for rule in bolt.rules]
 
 
+@dataclass(frozen=True)
+class Search:
+    """What a search found: a plan, or none — and then whether none exists (``complete``: every product
+    state within ``max_depth`` was expanded) or the search gave up at ``max_nodes``."""
+
+    plan: Plan | None
+    expanded: int
+    complete: bool
+
+
 def plan(
+    model: WorldModel, goal: Bolt | MultiBolt | Iterable[Bolt] | str | DFA, **options: Any
+) -> Plan | None:
+    """The fewest actions from the model's current state after which ``goal`` holds, or None
+    (:func:`search`'s plan; the same options)."""
+    return search(model, goal, **options).plan
+
+
+def search(
     model: WorldModel,
     goal: Bolt | MultiBolt | Iterable[Bolt] | str | DFA,
     *,
@@ -107,8 +125,8 @@ def plan(
     states: Sequence[int] | None = None,
     max_depth: int | None = None,
     max_nodes: int = 200_000,
-) -> Plan | None:
-    """The fewest actions from the model's current state after which ``goal`` holds (see the module docs).
+) -> Search:
+    """Breadth-first search for the fewest actions after which ``goal`` holds (see the module docs).
 
     ``states`` are the goal rules' current DFA states (default: initial, a fresh episode); ``ends`` is the
     formula whose holding ends an episode (from its initial state). The model is left as it was found.
@@ -124,7 +142,7 @@ def plan(
     start_q = start_q + autos.initial[n_goal:]
     root = model.snapshot()
     if not end_autos and autos.accepting(start_q, goal_rules):
-        return Plan((), (), 0)
+        return Search(Plan((), (), 0), 0, True)
     frontier: deque[tuple[Any, tuple[int, ...], tuple[int, ...], tuple[tuple[int, ...], ...]]] = deque(
         [(root, start_q, (), ())]
     )
@@ -144,14 +162,16 @@ def plan(
                 done = autos.accepting(q2, goal_rules)
                 if end_autos and autos.accepting(q2, end_rules):  # the episode ends on this step
                     if done:
-                        return Plan((*actions, action), (*trail, q2[:n_goal]), expanded)
+                        return Search(
+                            Plan((*actions, action), (*trail, q2[:n_goal]), expanded), expanded, True
+                        )
                     continue
                 if done and not end_autos:
-                    return Plan((*actions, action), (*trail, q2[:n_goal]), expanded)
+                    return Search(Plan((*actions, action), (*trail, q2[:n_goal]), expanded), expanded, True)
                 node = (model.key(), q2)
                 if node not in seen:
                     seen.add(node)
                     frontier.append((model.snapshot(), q2, (*actions, action), (*trail, q2[:n_goal])))
-        return None
+        return Search(None, expanded, not frontier)
     finally:
         model.restore(root)

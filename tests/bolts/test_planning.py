@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rbplatform.bolts import Bolt
-from rbplatform.planning import PlanningError, plan
+from rbplatform.planning import PlanningError, plan, search
 
 COLOURS = ("red", "green", "blue", "yellow")  # cell i has COLOURS[i % 4], as in the corridor plugin
 
@@ -61,6 +61,15 @@ def test_bounds_and_the_model_left_as_it_was():
     assert model.position == 4
     assert plan(model, "at_yellow").actions == (0,)  # the first position after the first action
     assert plan(model, "F at_red", max_nodes=0) is None
+
+
+def test_a_search_says_whether_no_plan_exists_or_it_gave_up():
+    impossible = search(Corridor(), "G !at_blue & F at_end")
+    assert impossible.plan is None and impossible.complete  # every reachable state was tried
+    gave_up = search(Corridor(), "F at_end", max_nodes=3)
+    assert gave_up.plan is None and not gave_up.complete and gave_up.expanded == 3
+    within = search(Corridor(), "F at_end", max_depth=6)  # the end is 7 steps away
+    assert within.plan is None and within.complete
 
 
 def test_bolts_as_goals_and_atoms_the_model_does_not_ground():

@@ -36,7 +36,7 @@ from rbp_babyai.lookahead import _Level
 from rbp_babyai.semantics import instr_to_formula
 from rbplatform.errors import RbpError
 from rbplatform.logic import compile_dfa
-from rbplatform.planning import Plan, plan
+from rbplatform.planning import search
 
 N_ACTIONS = 6  # left, right, forward, pickup, drop, toggle (done changes nothing)
 
@@ -114,10 +114,15 @@ def solve_level(level_id: str, seed: int, formula: str, with_mission: bool, max_
     model = LevelModel(level, atoms)
     budget = level.max_steps - level.step_count
     start = time.perf_counter()
-    found: Plan | None = plan(model, goal, ends=ends, max_depth=budget, max_nodes=max_nodes)
+    searched = search(model, goal, ends=ends, max_depth=budget, max_nodes=max_nodes)
     seconds = time.perf_counter() - start
+    found = searched.plan
     row: dict[str, Any] = {"seed": seed, "mission": level.mission, "feasible": found is not None}
-    row["plan_seconds"] = seconds
+    row.update(
+        plan_seconds=seconds,
+        expanded=searched.expanded,
+        proved_infeasible=found is None and searched.complete,
+    )
     if found is None:
         return row
     row["length"] = len(found.actions)
@@ -175,9 +180,11 @@ def summary(rows: list[dict[str, Any]], args: argparse.Namespace) -> str:
     lengths = [r["length"] for r in feasible]
     times = [r["plan_seconds"] * 1e3 for r in rows]
     mission = " with the mission" if args.with_mission else ""
+    proved = sum(r["proved_infeasible"] for r in rows)
     lines = [
         f"{args.level}, {args.formula}{mission}: feasible on {len(feasible)}/{n} levels "
-        f"({100 * len(feasible) / max(n, 1):.1f}%) within the step limit",
+        f"({100 * len(feasible) / max(n, 1):.1f}%) within the step limit; infeasible on {proved} (every "
+        f"state searched), unknown on {n - len(feasible) - proved} (--max-nodes reached)",
         f"executed plans that satisfied it{' and the mission' if args.with_mission else ''}: "
         f"{len(good)}/{len(feasible)}",
     ]
