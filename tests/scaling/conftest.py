@@ -89,6 +89,8 @@ def ray_cluster() -> Iterator[tuple[str, dict[str, str]]]:
         [
             RAY, "start", "--head", "--block", "--num-cpus=2", "--node-ip-address=127.0.0.1",
             f"--port={port}", "--include-dashboard=false", "--disable-usage-stats",
+            # a port of its own (two pytest workers may each start a cluster; its default is fixed)
+            f"--dashboard-agent-listen-port={_free_port()}",
             f"--temp-dir={folder / 'tmp'}",
         ],
         env={**os.environ, **env},
