@@ -1,6 +1,8 @@
 """Recovery of restraining bolts learned from traces: how often the learned DFA is the true bolt.
 
-    nice -n 10 .venv/bin/python benchmarks/bench_learn.py [--targets 48] [--sat-targets 8] [--quick]
+    nice -n 10 .venv/bin/python benchmarks/bench_learn.py [--targets 48] [--sat-targets 8]
+    .venv/bin/python benchmarks/bench_learn.py --quick       # a check (6 targets, nothing written)
+    .venv/bin/python benchmarks/bench_learn.py --cli-only    # time rbp learn-bolt again, into the results
 
 Targets: random bolts of 2 to 8 states over 2 to 4 fluents — formulas drawn from a family of LTLf patterns
 (eventually, sequences, strict and immediate successions, unordered pairs, reach-avoid, safety, response,
@@ -24,8 +26,8 @@ None``). ``sat`` runs in a child process stopped after ``--sat-timeout`` seconds
 ``lstar`` (the target as oracle) is a reference: it always recovers, its cost is queries. It also times
 ``rbp learn-bolt`` (the command, start-up included) on 1,000 traces of up to 50 steps.
 
-Writes ``benchmarks/results/bench_learn.json`` and prints a markdown table and the first failures, each
-with the shortest trace telling the learned bolt from the target, in English.
+Writes ``benchmarks/results/bench_learn.json`` and prints a markdown table and the failures from 500 traces
+up, each with the shortest trace telling the learned bolt from the target, in English.
 """
 
 from __future__ import annotations
@@ -33,8 +35,10 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing
+import os
 import platform
 import random
+import resource
 import statistics
 import subprocess
 import sys
@@ -282,7 +286,7 @@ def study(args: argparse.Namespace) -> dict:
                     )
                     key = f"{setting}/{algorithm}/{n}"
                     cells.setdefault(key, {"runs": []})["runs"].append(record)
-                    if not record["recovered"] and len(failures) < 400:
+                    if not record["recovered"] and sum(f["cell"] == key for f in failures) < 12:
                         failures.append({"cell": key, "target": info, **record})
             if setting == "labelled":
                 record = learn_once("lstar", info, pool[:30], setting, {"oracle": target})
@@ -310,7 +314,7 @@ def time_cli(seed: int, cli_timeout: float) -> dict:
     from rbplatform.logic import compile_dfa
 
     rng = random.Random(seed)
-    formula = "F(a & F(b & F c)) & F d"
+    formula = "!d U (a & F(b & F c))"  # 5 states; about 3 in 4 random walks accept it
     target = compile_dfa(formula, atoms=list(FLUENTS))
     walker = Walker(target, None, rng)
     pairs = labelled_traces(walker, 1000, max_length=50)
@@ -323,8 +327,10 @@ def time_cli(seed: int, cli_timeout: float) -> dict:
         rbp = str(Path(sys.executable).with_name("rbp"))
         for algorithm, rounds in (("rpni", 3), ("edsm", 1)):
             walls, record = [], {}
+            cpus = []
             for _ in range(rounds):
                 start = time.perf_counter()
+                used = resource.getrusage(resource.RUSAGE_CHILDREN)
                 try:
                     done = subprocess.run(
                         [rbp, "learn-bolt", str(path), "--algorithm", algorithm, "--compare", formula],
@@ -336,10 +342,13 @@ def time_cli(seed: int, cli_timeout: float) -> dict:
                     record = {"error": f"timed out after {cli_timeout:g} s"}
                     break
                 walls.append(time.perf_counter() - start)
+                after = resource.getrusage(resource.RUSAGE_CHILDREN)
+                cpus.append(after.ru_utime + after.ru_stime - used.ru_utime - used.ru_stime)
                 record = json.loads(done.stdout)
             out["runs"][algorithm] = {
                 "equivalent": record.get("comparison", {}).get("equivalent"),
                 "wall_seconds": walls,
+                "cpu_seconds": cpus,
                 "learn_seconds": record.get("learn_seconds"),
                 "states": record.get("num_states"),
                 "error": record.get("error"),
@@ -387,15 +396,20 @@ def main() -> None:
     parser.add_argument(
         "--quick", action="store_true", help="6 targets, sat on 2, edsm's command stopped at 10 s (a check)"
     )
+    parser.add_argument(
+        "--cli-only", action="store_true", help="time rbp learn-bolt again, into the saved results' cli"
+    )
     args = parser.parse_args()
     if args.quick:
         args.targets, args.sat_targets, args.cli_timeout = 6, 2, 10.0
     start = time.perf_counter()
-    results = study(args)
+    results = json.loads(RESULTS.read_text()) if args.cli_only else study(args)
     results["cli"] = time_cli(args.seed, args.cli_timeout)
+    results["cli"]["load_average"] = os.getloadavg()
     results["machine"] = {"python": platform.python_version(), "cpus": multiprocessing.cpu_count()}
-    results["args"] = vars(args)
-    results["seconds"] = time.perf_counter() - start
+    if not args.cli_only:
+        results["args"] = vars(args)
+        results["seconds"] = time.perf_counter() - start
     if not args.quick:
         RESULTS.parent.mkdir(parents=True, exist_ok=True)
         RESULTS.write_text(json.dumps(results, indent=1, default=list) + "\n")
@@ -403,12 +417,14 @@ def main() -> None:
     print("\nrbp learn-bolt on 1,000 traces of up to 50 steps (wall seconds, start-up included):")
     for algorithm, run in results["cli"]["runs"].items():
         walls = ", ".join(f"{w:.2f}" for w in run["wall_seconds"]) or run["error"]
+        cpu = ", ".join(f"{c:.2f}" for c in run.get("cpu_seconds", []))
         print(
-            f"  {algorithm}: {walls} (learning {run['learn_seconds']} s, {run['states']} states, "
+            f"  {algorithm}: {walls} (CPU {cpu}; learning {run['learn_seconds']} s, {run['states']} states, "
             f"equivalent: {run['equivalent']})"
         )
-    print("\nfirst failures (the shortest trace telling the learned bolt from the target):")
-    for failure in results["failures"][:8]:
+    print("\nfailures from 500 traces or more (the shortest trace telling the learned bolt from the target):")
+    large = [f for f in results["failures"] if int(f["cell"].rsplit("/", 1)[1]) >= 500]
+    for failure in large[:12]:
         t = failure["target"]
         why = failure.get("difference") or failure.get("error")
         print(f"  {failure['cell']}: {t['formula']} within {t['domain_kind']}: {why}")
