@@ -292,5 +292,10 @@ def make_env(
                 f"a shield (bolt.shield=true) needs the environment's successor_fluents hook, and the "
                 f"{env_plugin!r} plugin's {type(base).__name__} has none (see rbplatform.envs)"
             )
-        transforms.append(Shield(multibolt, int(base.action_spec.space.n)))
+        n_actions = getattr(base.action_spec.space, "n", None)
+        if n_actions is None:
+            raise BoltError(
+                f"a shield masks discrete actions; {env_plugin!r} has {type(base.action_spec).__name__}"
+            )
+        transforms.append(Shield(multibolt, int(n_actions)))
     return TransformedEnv(base, Compose(*transforms) if len(transforms) > 1 else transforms[0])
