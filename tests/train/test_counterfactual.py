@@ -15,6 +15,8 @@ from rbplatform.train.app import run
 from rbplatform.train.counterfactual import CounterfactualCritic
 from rbplatform.transform import make_env
 
+from .test_train import CORRIDOR, STEP_BACK
+
 GAMMA = 0.9
 BOLTS = [
     Bolt([("F(at_blue & X at_green)", 1.0)], fluents="corridor", mode="on_accept", name="back"),
@@ -83,18 +85,13 @@ def test_what_it_cannot_replay_is_refused():
 
 def test_a_run_with_counterfactual_experience_learns_the_bolt(make_cfg, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
+    # the corridor run of test_train's bolt-learning test, with the counterfactual critic on
     cfg = make_cfg(
-        "env=corridor",
-        "agent=mlp",
-        "fluents=corridor",
-        "algo.frames_per_batch=512",
-        "algo.minibatch_size=128",
-        "progress=false",
-        "eval.episodes=16",
-        "eval.greedy=true",
+        *CORRIDOR,
+        STEP_BACK,
         "algo.total_frames=6144",
         "seed=3",
-        'bolt.specs=[{name: back, formula: "F(at_blue & X at_green)"}]',
+        "eval.greedy=true",
         "algo.counterfactual_coeff=0.5",
     )
     metrics = run(cfg)
