@@ -10,6 +10,7 @@ from __future__ import annotations
 import importlib.util
 import os
 import secrets
+import shutil
 import signal
 import socket
 import subprocess
@@ -109,6 +110,7 @@ def ray_cluster() -> Iterator[tuple[str, dict[str, str]]]:
     finally:
         _stop(head)
         log.close()
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 def _stop(head: subprocess.Popen) -> None:
