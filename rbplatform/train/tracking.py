@@ -15,12 +15,14 @@ MLflow "model training" experiments, and each run's description lists its bolts'
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import os
 import re
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -38,6 +40,7 @@ EXPERIMENT_KIND_TAG = "mlflow.experimentKind"
 EXPERIMENT_KIND = "custom_model_development"
 DESCRIPTION_TAG = "mlflow.note.content"  # the run page's description (Markdown)
 RETRY_SECONDS_ENV = "RBP_TRACKING_RETRY_SECONDS"
+SQLITE_PREFIX = "sqlite:///"
 _BOLT_RECORD = re.compile(r"bolts/[^/]+/translation\.json")
 _BATCH = 100  # MLflow accepts at most 100 params / 1000 metrics per log_batch call
 _VALUE_LIMIT = 6000
@@ -70,10 +73,31 @@ def plugin_tags(used: Iterable[tuple[str, str]]) -> dict[str, str]:
 
 
 def _client(uri: str) -> MlflowClient:
+    """A client of ``uri``; a new SQLite store is created by one process at a time (two runs started at once
+    into the same new ``mlruns.db`` would otherwise both make its tables, and one fail inside SQLAlchemy)."""
     try:
-        return MlflowClient(tracking_uri=uri)
+        with _sqlite_store_lock(uri):
+            return MlflowClient(tracking_uri=uri)
     except MlflowException as exc:
         raise TrackingError(f"cannot open MLflow tracking URI {uri!r}: {exc.message}") from None
+
+
+@contextlib.contextmanager
+def _sqlite_store_lock(uri: str) -> Iterator[None]:
+    """An exclusive lock on ``<database>.lock`` beside a ``sqlite:///`` store (nothing for other URIs)."""
+    if not uri.startswith(SQLITE_PREFIX):
+        yield
+        return
+    database = Path(uri.removeprefix(SQLITE_PREFIX).split("?", 1)[0])
+    if not database.parent.is_dir():
+        yield  # MLflow says what is wrong with the path
+        return
+    with open(database.with_name(database.name + ".lock"), "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
 
 
 def experiment_id(client: MlflowClient, name: str) -> str:
