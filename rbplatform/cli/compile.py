@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 from rbplatform.cli.domain import add_domain_arguments, chosen_vocabulary
-from rbplatform.cli.streams import internal_error, tolerate_undecodable
+from rbplatform.cli.streams import internal_error, tolerate_undecodable, write_answer
 from rbplatform.errors import RbpError
 
 HELP = "compile an LTLf/LDLf formula to its minimal DFA (json, dot, svg or text)"
@@ -71,13 +71,7 @@ def run(args: argparse.Namespace) -> int:
             out = render.to_text(dfa, args.domain.describe if args.domain else render.plain_words)
         else:
             out = {"dot": render.to_dot, "svg": render.to_svg}[args.format](dfa)
-    if args.out:
-        try:
-            args.out.write_text(out)
-        except OSError as exc:
-            raise RbpError(f"cannot write {args.out}: {exc}") from exc
-    else:
-        sys.stdout.write(out)
+    write_answer(out, args.out)
     return 0
 
 

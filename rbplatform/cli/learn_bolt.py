@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from rbplatform.cli.domain import add_domain_arguments, chosen_vocabulary
+from rbplatform.cli.streams import write_answer
 from rbplatform.errors import RbpError
 
 HELP = "learn a bolt's DFA from labelled traces (JSON lines), written like rbp compile's"
@@ -74,13 +75,7 @@ def run(args: argparse.Namespace) -> int:
             raise
         print(json.dumps({"error": str(exc)}))
         return 2
-    if args.out:
-        try:
-            args.out.write_text(out)
-        except OSError as exc:
-            raise RbpError(f"cannot write {args.out}: {exc.strerror or exc}") from None
-    else:
-        sys.stdout.write(out)
+    write_answer(out, args.out)
     return 0
 
 
