@@ -62,8 +62,7 @@ def run(cfg: DictConfig) -> dict[str, float]:
     setup = build_setup(config)
     agent = build_trainee(config, setup)
     tracker = _open_run(config, setup, state)
-    status = "FAILED"
-    try:
+    with tracker.ending():
         if not tracker.resumed:
             tracker.log_params(flatten(config.as_dict()))
             log_config(tracker, config.as_dict())
@@ -86,12 +85,6 @@ def run(cfg: DictConfig) -> dict[str, float]:
             log_learning_curve(tracker, result.history, setup.bolt_names, output_dir)
             tracker.log_artifact(result.checkpoint, "checkpoints")
             evaluation = _evaluate_and_log(config, result, tracker, output_dir)
-        status = "FINISHED"
-    except KeyboardInterrupt:
-        status = "KILLED"
-        raise
-    finally:
-        tracker.end(status)
     print(
         f"rbp-train: done: {result.frames} frames, {result.updates} updates; checkpoint {result.checkpoint}"
     )

@@ -342,8 +342,7 @@ def run(config: TrainConfig, output_dir: Path, open_run: Any) -> dict[str, float
             f"({index.describe()}); coarser features or algo.in_keys=[...]"
         )
     tracker = open_run(config, setup, None)
-    status = "FAILED"
-    try:
+    with tracker.ending():
         tracker.log_params(flatten(config.as_dict()))
         log_config(tracker, config.as_dict())
         log_bolts(tracker, setup.bolts)
@@ -356,12 +355,6 @@ def run(config: TrainConfig, output_dir: Path, open_run: Any) -> dict[str, float
             evaluation = evaluate(config, setup, result, config.eval.episodes, config.seed + 1_000_003)
             log_evaluation(tracker, evaluation, result.frames)
             print("rbp-train: evaluation: " + ", ".join(f"{k}={v:.3f}" for k, v in evaluation.items()))
-        status = "FINISHED"
-    except KeyboardInterrupt:
-        status = "KILLED"
-        raise
-    finally:
-        tracker.end(status)
     print(f"rbp-train: done: {result.frames} frames, {result.episodes} episodes; Q-table {result.table}")
     return evaluation
 

@@ -282,6 +282,19 @@ class Tracker:
         if _BOLT_RECORD.fullmatch(name):
             self.describe_bolt(data)
 
+    @contextlib.contextmanager
+    def ending(self) -> Iterator[None]:
+        """End the run when the block ends: FINISHED, KILLED on Ctrl-C (re-raised), FAILED on an error."""
+        status = "FAILED"
+        try:
+            yield
+            status = "FINISHED"
+        except KeyboardInterrupt:
+            status = "KILLED"
+            raise
+        finally:
+            self.end(status)
+
     def end(self, status: str = "FINISHED") -> None:
         self._retrying("end the run", self.client.set_terminated, self.run_id, status)
 
