@@ -38,11 +38,18 @@ class Shield(Transform):
         multibolt: the bolts the ``BoltTransform`` steps (the same object or an equal one).
         n_actions: the size of the environment's discrete action space.
         bolts: the indices of the bolts to shield (default: all).
+        tables: the ``BoltTransform``'s tables of ``multibolt``, to step instead of building them again.
     """
 
-    def __init__(self, multibolt: MultiBolt, n_actions: int, bolts: Sequence[int] | None = None):
+    def __init__(
+        self,
+        multibolt: MultiBolt,
+        n_actions: int,
+        bolts: Sequence[int] | None = None,
+        tables: BoltTables | None = None,
+    ):
         super().__init__(in_keys=[AUTOMATON_STATE, BOLT_VIOLATED], out_keys=[ACTION_MASK])
-        self.tables = BoltTables(multibolt)
+        self.tables = tables if tables is not None else BoltTables(multibolt)
         self.n_atoms = len(multibolt.atoms)
         self.n_actions = int(n_actions)
         chosen = range(len(multibolt)) if bolts is None else bolts

@@ -281,7 +281,8 @@ def make_env(
         return make(env_id, num_envs=num_envs, seed=seed, fluents=None, device=device, **options)
     multibolt = as_multibolt(bolts)
     fluents = multibolt.fluent_factory()
-    transforms: list[Transform] = [BoltTransform(multibolt, keep_fluents=keep_fluents)]
+    bolt_transform = BoltTransform(multibolt, keep_fluents=keep_fluents)
+    transforms: list[Transform] = [bolt_transform]
     if count_possible:
         fluents = PresenceFluents.of(fluents, multibolt.bolts)
         transforms.insert(0, SplitPresence(len(multibolt)))
@@ -297,5 +298,5 @@ def make_env(
             raise BoltError(
                 f"a shield masks discrete actions; {env_plugin!r} has {type(base.action_spec).__name__}"
             )
-        transforms.append(Shield(multibolt, int(n_actions)))
+        transforms.append(Shield(multibolt, int(n_actions), tables=bolt_transform.tables))
     return TransformedEnv(base, Compose(*transforms) if len(transforms) > 1 else transforms[0])
