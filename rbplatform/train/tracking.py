@@ -105,7 +105,12 @@ def experiment_id(client: MlflowClient, name: str) -> str:
     try:
         exp = client.get_experiment_by_name(name)
         if exp is None:
-            return client.create_experiment(name, tags={EXPERIMENT_KIND_TAG: EXPERIMENT_KIND})
+            try:
+                return client.create_experiment(name, tags={EXPERIMENT_KIND_TAG: EXPERIMENT_KIND})
+            except MlflowException:
+                exp = client.get_experiment_by_name(name)  # another run made it since we looked
+                if exp is None:
+                    raise
         if exp.lifecycle_stage == "deleted":
             client.restore_experiment(exp.experiment_id)
         if EXPERIMENT_KIND_TAG not in exp.tags:  # made before rbplatform said what kind it is

@@ -1,4 +1,5 @@
-"""Runs started at the same moment into one new SQLite store: each gets its run, none fails on the tables."""
+"""Runs started at the same moment into one store: each gets its run, none fails on the tables or on
+making the experiment another run is making."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ import sys
 import time
 
 from mlflow.tracking import MlflowClient
+
+from rbplatform.train.tracking import experiment_id
 
 OPEN = """
 import sys, time
@@ -32,3 +35,22 @@ def test_four_runs_starting_at_once_into_a_new_store_all_get_their_run(tmp_path)
     assert [p.returncode for p in procs] == [0] * 4, errors
     client = MlflowClient(uri)
     assert len(client.search_runs([client.get_experiment_by_name("race").experiment_id])) == 4
+
+
+def test_an_experiment_made_by_another_run_between_lookup_and_creation_is_used(tmp_path):
+    """The window the four runs above race through, opened on purpose: another process creates the
+    experiment after this one found none and before it creates it."""
+    uri = f"sqlite:///{tmp_path / 'mlruns.db'}"
+    other = MlflowClient(uri)
+    made = other.create_experiment("race")
+    client = MlflowClient(uri)
+    lookup = client.get_experiment_by_name
+    calls = []
+
+    def stale_first_lookup(name: str):
+        calls.append(name)
+        return None if len(calls) == 1 else lookup(name)
+
+    client.get_experiment_by_name = stale_first_lookup
+    assert experiment_id(client, "race") == made
+    assert len(calls) == 2
