@@ -91,7 +91,15 @@ class Translation:
 
 @runtime_checkable
 class Translator(Protocol):
-    """What a translator plugin's factory returns."""
+    """What a translator plugin's factory returns.
+
+    A translator may also offer ``revise(text, vocabulary, history) -> Translation`` (optional, not part of
+    the protocol's checks): ``rbp translate --interactive`` calls it with a person's correction ``text`` and
+    ``history``, the earlier translations of the dialogue each with the correction the person gave to it
+    (a sequence of ``(Translation, str)``, oldest first, the last one answered by ``text``), so that it can
+    take the whole exchange into account (an LLM re-prompted with it). Without ``revise`` the correction is
+    translated as a rephrased sentence.
+    """
 
     name: str
 

@@ -28,7 +28,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="text for people (default for one sentence) or one JSON object per line (default for '-')",
     )
+    parser.add_argument(
+        "--interactive",
+        action="store_true",
+        help="show the translation (referents, subgoals, readings) on stderr and ask for a yes or a "
+        "correction on stdin; only the accepted translation goes to stdout (exit 1 if none is)",
+    )
+    parser.add_argument(
+        "--max-rounds",
+        type=_positive,
+        default=5,
+        metavar="N",
+        help="with --interactive: questions asked before giving up (default: 5)",
+    )
     add_domain_arguments(parser, default="the one installed fluents plugin")
+
+
+def _positive(value: str) -> int:
+    if not value.isdigit() or int(value) < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {value!r}")
+    return int(value)
 
 
 def load_translator(name: str) -> Translator:
@@ -87,13 +106,57 @@ def run(args: argparse.Namespace) -> int:
     translator = load_translator(args.translator)
     vocabulary = chosen_vocabulary(args) or sole_fluents_vocabulary()
     if args.sentence == "-":
+        if args.interactive:
+            raise RbpError(
+                "--interactive reads its answers from standard input: give the sentence as an argument, "
+                "not '-'"
+            )
         if args.format == "text":
             raise RbpError("reading sentences from standard input writes JSON lines; drop --format text")
         tolerate_undecodable(sys.stdin)
         return 1 if translate_stream(translator, vocabulary, sys.stdin, sys.stdout) else 0
+    if args.interactive:
+        return run_interactive(translator, vocabulary, args)
     translation = translator.translate(args.sentence, vocabulary)
     if args.format == "json":
         print(json.dumps(translation.as_dict(), ensure_ascii=False))
+    else:
+        print(render_text(translation))
+    return 0
+
+
+def _ask(prompt: str) -> str | None:
+    """``prompt`` on stderr, a line from stdin (None at its end); an answer from a pipe or file is echoed
+    after the prompt, as a terminal would, so that stderr reads as a transcript."""
+    sys.stderr.write(prompt)
+    sys.stderr.flush()
+    line = sys.stdin.readline()
+    if not line or not sys.stdin.isatty():
+        sys.stderr.write(line.rstrip("\n") + "\n")
+    return line.rstrip("\n") if line else None
+
+
+def run_interactive(translator: Translator, vocabulary: Vocabulary, args: argparse.Namespace) -> int:
+    """The dialogue of :mod:`rbplatform.cli.interactive` on stderr/stdin; the accepted translation on
+    stdout (status 0), or nothing there and status 1 when none was confirmed."""
+    from rbplatform.cli.interactive import NOT_CONFIRMED, dialogue
+
+    tolerate_undecodable(sys.stdin)
+    result = dialogue(
+        translator,
+        vocabulary,
+        args.sentence,
+        _ask,
+        lambda text: print(text, file=sys.stderr, flush=True),
+        args.max_rounds,
+    )
+    if result is None:
+        print(f"rbp translate: {NOT_CONFIRMED}", file=sys.stderr)
+        return 1
+    translation, interaction = result
+    if args.format == "json":
+        row = {**translation.as_dict(), "interaction": interaction}
+        print(_json_line(row, getattr(sys.stdout, "encoding", None) or "utf-8"))
     else:
         print(render_text(translation))
     return 0
