@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import difflib
 import importlib.metadata as md
+import inspect
 from dataclasses import dataclass
 from functools import cache
 from typing import Any
@@ -152,6 +153,32 @@ def load(group: str, name: str) -> Any:
     """The object registered as ``name`` in ``group`` (imported once per process)."""
     ep = _entry(group, name)
     return _load_entry_point(group, name, _dist(ep)[0])
+
+
+def build(group: str, name: str, options: dict[str, Any] | None = None) -> Any:
+    """``load(group, name)(**options)``; options the factory does not take are one PluginError naming them
+    and the ones it does take (not a TypeError from inside the plugin)."""
+    factory = load(group, name)
+    options = dict(options or {})
+    try:
+        inspect.signature(factory).bind(**options)
+    except TypeError as exc:
+        takes = [p for p in inspect.signature(factory).parameters if not p.startswith("_")]
+        unknown = sorted(set(options) - set(takes)) or str(exc)
+        raise PluginError(
+            f"the {_group_key(group)} plugin {name!r} does not take the option(s) {unknown}; "
+            f"it takes {', '.join(takes) or 'none'}"
+        ) from None
+    except ValueError:  # a factory without a signature (a builtin): let it check its own options
+        pass
+    try:
+        return factory(**options)
+    except RbpError:
+        raise
+    except (TypeError, ValueError) as exc:  # the factory's own complaint about its options
+        raise PluginError(
+            f"the {_group_key(group)} plugin {name!r} cannot be built with the options {options}: {exc}"
+        ) from None
 
 
 def describe(group: str, name: str) -> PluginInfo:

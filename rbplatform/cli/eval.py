@@ -6,7 +6,7 @@ import argparse
 import json
 
 from rbplatform.cli.domain import add_domain_arguments, chosen_vocabulary
-from rbplatform.cli.translate import load_translator
+from rbplatform.cli.translator_args import add_translator_arguments, translator_from
 from rbplatform.errors import RbpError
 from rbplatform.translator_eval import evaluate_translator, load_dataset
 
@@ -14,7 +14,7 @@ HELP = "evaluate a translator on a JSONL data set of {nl, ltl[, category]} (corr
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--translator", required=True, help="a plugin of rbplatform.translators")
+    add_translator_arguments(parser)
     parser.add_argument(
         "--dataset", required=True, metavar="FILE.jsonl", help="one {nl, ltl, category?} a line"
     )
@@ -34,7 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.min_accuracy is not None and not 0 <= args.min_accuracy <= 1:
         raise RbpError(f"--min-accuracy must be between 0 and 1, got {args.min_accuracy}")
-    translator = load_translator(args.translator)
+    translator = translator_from(args)
     examples = load_dataset(args.dataset)
     vocabulary = chosen_vocabulary(args)
     report = evaluate_translator(translator, examples, vocabulary, dataset=args.dataset)

@@ -7,9 +7,9 @@ import json
 import sys
 from typing import TextIO
 
-from rbplatform import plugins
 from rbplatform.cli.domain import add_domain_arguments, chosen_vocabulary, sole_fluents_vocabulary
 from rbplatform.cli.streams import internal_error, tolerate_undecodable
+from rbplatform.cli.translator_args import add_translator_arguments, translator_from
 from rbplatform.errors import RbpError
 from rbplatform.translate import Translation, Translator
 from rbplatform.vocabulary import Vocabulary
@@ -19,9 +19,7 @@ HELP = "translate an English sentence (or '-' for one per line of standard input
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("sentence", help="the sentence, or '-' to read one sentence per line from stdin")
-    parser.add_argument(
-        "--translator", default="cfg", help="a plugin of rbplatform.translators (default: cfg)"
-    )
+    add_translator_arguments(parser, default="cfg")
     parser.add_argument(
         "--format",
         choices=("text", "json"),
@@ -48,11 +46,6 @@ def _positive(value: str) -> int:
     if not value.isdigit() or int(value) < 1:
         raise argparse.ArgumentTypeError(f"expected a positive whole number, got {value!r}")
     return int(value)
-
-
-def load_translator(name: str) -> Translator:
-    """An instance of the translator plugin ``name``."""
-    return plugins.load("translators", name)()
 
 
 def render_text(t: Translation) -> str:
@@ -103,7 +96,7 @@ def _json_line(row: dict, encoding: str) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    translator = load_translator(args.translator)
+    translator = translator_from(args)
     vocabulary = chosen_vocabulary(args) or sole_fluents_vocabulary()
     if args.sentence == "-":
         if args.interactive:

@@ -76,7 +76,7 @@ def build_setup(cfg: TrainConfig) -> Setup:
 
 
 def _translator(name: str, options: dict[str, Any]):
-    return plugins.load("translators", name)(**options)
+    return plugins.build("translators", name, options)
 
 
 def build_agent(cfg: TrainConfig, env: EnvBase) -> ActorCritic:

@@ -135,7 +135,7 @@ def test_a_bug_on_one_line_is_an_error_line_and_the_stream_goes_on(monkeypatch, 
                 raise TypeError("no boxes today")
             return cfg.translate(text, vocabulary)
 
-    monkeypatch.setattr("rbplatform.cli.translate.load_translator", lambda name: Buggy())
+    monkeypatch.setattr("rbplatform.cli.translate.translator_from", lambda args: Buggy())
     argv = ["translate", "-", "--translator", "buggy", "--fluents", "babyai"]
     code, rows, err = run_stream(monkeypatch, capsys, argv, ["go to a ball", "go to a box", "open a door"])
     assert code == 1 and err == ""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 import textwrap
@@ -12,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from rbplatform import plugins
+from rbplatform.errors import RbpError
 
 RBP = [sys.executable, "-m", "rbplatform.cli"]
 
@@ -156,3 +158,50 @@ def test_cli_reports_errors_without_traceback() -> None:
     out = _rbp("plugins", "--group", "nonsense")
     assert out.returncode == 2
     assert "Traceback" not in out.stderr
+
+
+def test_build_names_the_options_a_factory_does_not_take() -> None:
+    with pytest.raises(
+        plugins.PluginError, match=r"'lambda' does not take the option\(s\) \['nonsense'\]; it takes"
+    ):
+        plugins.build("translators", "lambda", {"nonsense": 1})
+    with pytest.raises(
+        plugins.PluginError, match=re.escape("'cfg' cannot be built with the options {'x': 1}: the cfg")
+    ):
+        plugins.build("translators", "cfg", {"x": 1})  # a factory taking **options that refuses them itself
+    assert plugins.build("translators", "cfg").name == "cfg"
+
+
+def test_translator_options_on_the_command_line_are_yaml_values() -> None:
+    from rbplatform.cli.translator_args import parse_options
+
+    assert parse_options(["k=5", "examples=[babyai, dev.jsonl]", "api_key_env=null", "model=smol"]) == {
+        "k": 5,
+        "examples": ["babyai", "dev.jsonl"],
+        "api_key_env": None,
+        "model": "smol",
+    }
+    for bad in ("k", "=5", "k k=1", "x=[1"):
+        with pytest.raises(RbpError, match="--option"):
+            parse_options([bad])
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "rbplatform.cli",
+            "eval",
+            "--translator",
+            "cfg",
+            "--option",
+            "x=1",
+            "--dataset",
+            "-",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert (
+        out.returncode == 2
+        and out.stderr.count("\n") == 1
+        and "cannot be built with the options" in out.stderr
+    )
