@@ -177,13 +177,17 @@ class SentenceEncoder:
         """Unit float32 embeddings of ``texts``, shape (len(texts), dim)."""
         if isinstance(texts, str):
             raise TypeError("encode() takes a sequence of sentences, not one string")
-        out = []
+        order = sorted(
+            range(len(texts)), key=lambda i: len(texts[i])
+        )  # similar lengths batch with less padding
+        out = torch.zeros(len(texts), self.dim)
         with torch.inference_mode():
             for i in range(0, len(texts), batch_size):
-                enc = self.tokenizer.encode_batch(list(texts[i : i + batch_size]))
+                rows = order[i : i + batch_size]
+                enc = self.tokenizer.encode_batch([texts[j] for j in rows])
                 ids = torch.tensor([e.ids for e in enc], dtype=torch.long)
                 mask = torch.tensor([e.attention_mask for e in enc], dtype=torch.float32)
                 states = self.model(ids, mask)
                 pooled = (states * mask[..., None]).sum(1) / mask.sum(1, keepdim=True).clamp(min=1e-9)
-                out.append(nn.functional.normalize(pooled, dim=-1))
-        return torch.cat(out) if out else torch.zeros(0, self.dim)
+                out[rows] = nn.functional.normalize(pooled, dim=-1)
+        return out
