@@ -6,8 +6,8 @@ once and cached on disk under ``$RBP_CACHE_DIR/embeddings/`` (default ``~/.cache
 in a file named by the sha256 of the encoder's id and the pool's texts.
 
 >>> pool = ExamplePool.load(["babyai"])                           # doctest: +SKIP
->>> [e.ltl for e in pool.nearest("go to the purple ball", k=2)]    # doctest: +SKIP
-['F at_purple_ball', 'F at_purple_box']
+>>> [e.ltl for e in pool.nearest("pick up the purple key", k=2)]   # doctest: +SKIP
+['F picked_up_purple_key', 'F at_purple_key']
 """
 
 from __future__ import annotations
