@@ -1,0 +1,1 @@
+"""Hydra configs of rbp-llm (entry point ``rbplatform.configs: llm``): ``translator=llm``."""

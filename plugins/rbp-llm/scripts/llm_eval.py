@@ -1,0 +1,148 @@
+"""The LLM translator's accuracy and latency on the three evaluation sets, with a packaged model or any
+endpoint: ``make llm-eval`` (docs/translators-llm.md).
+
+    python plugins/rbp-llm/scripts/llm_eval.py [--model smollm2 | --model M.gguf | --base-url URL --name N]
+        [--limit 100] [--samples 3] [--out llm_eval.json]
+
+The sets, fixed before any prompt was written:
+- ``babyai``: BabyAI missions of seeds 0..N (``rbp_babyai.dataset``; the shipped example pool uses seeds
+  from 10000, so no mission retrieves itself), examples from the shipped ``babyai`` pool;
+- ``cleanup`` and ``drone``: the held-out part of ``plugins/rbp-nlp/scripts/nl2ltl_to_eval.py``'s fixed split
+  of ``../shared/data/nl2ltl`` (by sentence template), examples retrieved from the dev part only.
+Each set is cut to its first ``--limit`` rows after a seeded shuffle (seed 0), the same rows every run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import random
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[3]
+SHARED = ROOT.parent / "shared" / "data" / "nl2ltl"
+SPLIT = ROOT / "plugins" / "rbp-nlp" / "scripts" / "nl2ltl_to_eval.py"
+CLEANUP_VOCABULARY = ROOT / "plugins" / "rbp-nlp" / "eval" / "cleanup_vocabulary.json"
+NL2LTL = {"cleanup": "gopalan18_cleanup_human.jsonl", "drone": "wang21_drone_planning.jsonl"}
+
+
+def _rows(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+def _write(rows: list[dict], path: Path) -> Path:
+    path.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    return path
+
+
+def _limited(rows: list[dict], limit: int) -> list[dict]:
+    rows = list(rows)
+    random.Random(0).shuffle(rows)
+    return rows[:limit]
+
+
+def datasets(folder: Path, limit: int) -> dict[str, tuple[Path, list[str], str | None]]:
+    """name -> (evaluation rows, example pools, vocabulary file or None for the BabyAI fluents)."""
+    out: dict[str, tuple[Path, list[str], str | None]] = {}
+    babyai = folder / "babyai_all.jsonl"
+    subprocess.run(
+        [sys.executable, "-m", "rbp_babyai.dataset", "--out", str(babyai), "--seeds", "20"],
+        check=True,
+        stdout=subprocess.DEVNULL,
+    )
+    out["babyai"] = (_write(_limited(_rows(babyai), limit), folder / "babyai.jsonl"), ["babyai"], None)
+    for name, source in NL2LTL.items():
+        parts = {}
+        for split in ("dev", "heldout"):
+            parts[split] = folder / f"{name}_{split}.jsonl"
+            subprocess.run(
+                [
+                    sys.executable,
+                    str(SPLIT),
+                    str(SHARED / source),
+                    "--out",
+                    str(parts[split]),
+                    "--split",
+                    split,
+                ],
+                check=True,
+                stdout=subprocess.DEVNULL,
+            )
+        heldout = _write(_limited(_rows(parts["heldout"]), limit), folder / f"{name}.jsonl")
+        vocabulary = str(CLEANUP_VOCABULARY) if name == "cleanup" else None
+        out[name] = (heldout, [str(parts["dev"])], vocabulary)
+    return out
+
+
+def evaluate(base_url: str, name: str, sets: dict, samples: int, k: int) -> dict[str, dict]:
+    from rbplatform import plugins
+    from rbplatform.translator_eval import dataset_vocabulary, evaluate_translator, load_dataset
+    from rbplatform.vocabulary import Vocabulary
+
+    results = {}
+    for set_name, (path, pools, vocabulary_file) in sets.items():
+        examples = load_dataset(path)
+        if vocabulary_file:
+            vocabulary = Vocabulary.from_file(vocabulary_file)
+        elif set_name == "babyai":
+            vocabulary = plugins.load("fluents", "babyai").vocabulary()
+        else:
+            vocabulary = dataset_vocabulary(examples)
+        translator = plugins.build(
+            "translators",
+            "llm",
+            {"base_url": base_url, "model": name, "examples": pools, "samples": samples, "k": k},
+        )
+        report = evaluate_translator(translator, examples, vocabulary, dataset=str(path))
+        print(report.render(max_failures=0), flush=True)
+        results[set_name] = {
+            "rows": report.total,
+            "accuracy": report.accuracy,
+            "coverage": report.coverage,
+            "precision": report.precision,
+            "latency_ms": report.latency_ms(),
+        }
+    return results
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument(
+        "--model", default="smollm2", help="a packaged model's name or a GGUF file (started here)"
+    )
+    ap.add_argument("--base-url", help="use this running OpenAI-compatible endpoint instead of starting one")
+    ap.add_argument("--name", default=None, help="the model name to send to --base-url")
+    ap.add_argument("--limit", type=int, default=100, help="rows per set (default 100)")
+    ap.add_argument("--samples", type=int, default=3)
+    ap.add_argument("--k", type=int, default=10)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--out", type=Path, default=Path("llm_eval.json"))
+    args = ap.parse_args(argv)
+
+    import torch
+
+    torch.set_num_threads(1)
+    from rbp_llm.models import PACKAGED, packaged_model
+    from rbp_llm.serve import LlamaServer
+
+    with tempfile.TemporaryDirectory() as tmp:
+        sets = datasets(Path(tmp), args.limit)
+        if args.base_url:
+            results = evaluate(args.base_url, args.name or "default", sets, args.samples, args.k)
+            model = args.name or args.base_url
+        else:
+            path = packaged_model(args.model) if args.model in PACKAGED else Path(args.model)
+            with LlamaServer(path, threads=args.threads) as server:
+                results = evaluate(server.base_url, path.stem, sets, args.samples, args.k)
+            model = path.name
+    record = {"model": model, "samples": args.samples, "k": args.k, "limit": args.limit, "sets": results}
+    args.out.write_text(json.dumps(record, indent=2) + "\n")
+    print(json.dumps(record, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
