@@ -3,7 +3,10 @@ servers for exact conversations, and against the real llama.cpp server for the w
 
 from __future__ import annotations
 
+import json
 import re
+import subprocess
+import sys
 
 import pytest
 
@@ -173,3 +176,21 @@ def test_the_nearest_examples_of_the_shipped_pool_are_earlier_turns(scripted):
     assert [m["role"] for m in messages] == ["system"] + ["user", "assistant"] * 3 + ["user"]
     nearest = messages[-3]["content"]  # the most similar example comes last, next to the instruction
     assert "purple" in nearest and "key" in nearest and messages[-2]["content"].startswith("F ")
+
+
+def test_a_correction_in_rbp_translate_interactive_reprompts_the_model(scripted, tmp_path):
+    url, seen = scripted([(200, completion("F red_room")), (200, completion("F blue_room"))])
+    rooms = tmp_path / "rooms.json"
+    rooms.write_text(json.dumps({a: list(names) for a, names in ROOMS.propositions.items()}))
+    options = [f"base_url={url}", "k=0", "samples=1"]
+    command = [sys.executable, "-m", "rbplatform.cli", "translate", "--interactive", "go to the room"]
+    command += ["--translator", "llm", "--vocabulary", str(rooms), "--format", "json"]
+    command += [arg for option in options for arg in ("--option", option)]
+    done = subprocess.run(command, input="the blue one, not the red one\ny\n", capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    assert result["formula"] == "F blue_room"
+    assert [i["formula"] for i in result["interaction"]] == ["F red_room", "F blue_room"]
+    assert result["llm"]["corrections"] == ["the blue one, not the red one"]
+    correction = seen[1]["body"]["messages"][-1]["content"]
+    assert correction.startswith("That is not what I meant: the blue one, not the red one")
