@@ -6,8 +6,8 @@ PLUGIN_DIRS := $(patsubst %/pyproject.toml,%,$(wildcard plugins/*/pyproject.toml
 STAMP := $(VENV)/.rbp-installed
 export RBP_STANZA_DIR ?= $(abspath ../shared/models/stanza-en)
 export MPLBACKEND ?= Agg
-# llama-cpp-python (rbp-llm's tests) compiles llama.cpp: a portable AVX2 build, since the native one enables
-# AMX on the CPUs that have it and crashes there in quantized prompt batches (docs/translators-llm.md)
+# llama-cpp-python (rbp-llm's tests) compiles llama.cpp: a portable AVX2 build; the native one (AVX-512 and AMX
+# on these CPUs) crashed on the first quantized prompt batch of SmolLM2 (docs/translators-llm.md)
 export CMAKE_ARGS ?= -DGGML_NATIVE=OFF
 
 .PHONY: setup system demo test test-fast lint format dashboard server bench llm-eval clean

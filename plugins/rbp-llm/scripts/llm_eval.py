@@ -2,13 +2,15 @@
 endpoint: ``make llm-eval`` (docs/translators-llm.md).
 
     python plugins/rbp-llm/scripts/llm_eval.py [--model smollm2 | --model M.gguf | --base-url URL --name N]
-        [--limit 100] [--samples 3] [--out llm_eval.json]
+        [--split heldout|dev] [--limit 100] [--samples 3] [--out llm_eval.json]
 
-The sets, fixed before any prompt was written:
-- ``babyai``: BabyAI missions of seeds 0..N (``rbp_babyai.dataset``; the shipped example pool uses seeds
-  from 10000, so no mission retrieves itself), examples from the shipped ``babyai`` pool;
-- ``cleanup`` and ``drone``: the held-out part of ``plugins/rbp-nlp/scripts/nl2ltl_to_eval.py``'s fixed split
-  of ``../shared/data/nl2ltl`` (by sentence template), examples retrieved from the dev part only.
+The sets, fixed before any prompt was written (``--split heldout``, the default, is only counted; failures
+are read on ``--split dev``):
+- ``babyai``: BabyAI missions, held-out seeds 0..19, dev seeds 100..119 (``rbp_babyai.dataset``); examples
+  from the shipped ``babyai`` pool (seeds from 10000; a sentence never retrieves itself);
+- ``cleanup`` and ``drone``: the held-out or dev part of ``plugins/rbp-nlp/scripts/nl2ltl_to_eval.py``'s fixed
+  split of ``../shared/data/nl2ltl`` (by sentence template); examples always from the dev part (on the dev
+  split that is leave-one-out: a sentence never retrieves itself).
 Each set is cut to its first ``--limit`` rows after a seeded shuffle (seed 0), the same rows every run.
 """
 
@@ -21,6 +23,8 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+from rbplatform.logic import parse
 
 ROOT = Path(__file__).resolve().parents[3]
 SHARED = ROOT.parent / "shared" / "data" / "nl2ltl"
@@ -44,12 +48,23 @@ def _limited(rows: list[dict], limit: int) -> list[dict]:
     return rows[:limit]
 
 
-def datasets(folder: Path, limit: int) -> dict[str, tuple[Path, list[str], str | None]]:
+def datasets(folder: Path, limit: int, split: str) -> dict[str, tuple[Path, list[str], str | None]]:
     """name -> (evaluation rows, example pools, vocabulary file or None for the BabyAI fluents)."""
     out: dict[str, tuple[Path, list[str], str | None]] = {}
     babyai = folder / "babyai_all.jsonl"
+    first = "0" if split == "heldout" else "100"
     subprocess.run(
-        [sys.executable, "-m", "rbp_babyai.dataset", "--out", str(babyai), "--seeds", "20"],
+        [
+            sys.executable,
+            "-m",
+            "rbp_babyai.dataset",
+            "--out",
+            str(babyai),
+            "--seeds",
+            "20",
+            "--first-seed",
+            first,
+        ],
         check=True,
         stdout=subprocess.DEVNULL,
     )
@@ -71,15 +86,21 @@ def datasets(folder: Path, limit: int) -> dict[str, tuple[Path, list[str], str |
                 check=True,
                 stdout=subprocess.DEVNULL,
             )
-        heldout = _write(_limited(_rows(parts["heldout"]), limit), folder / f"{name}.jsonl")
-        vocabulary = str(CLEANUP_VOCABULARY) if name == "cleanup" else None
-        out[name] = (heldout, [str(parts["dev"])], vocabulary)
+        rows = _write(_limited(_rows(parts[split]), limit), folder / f"{name}.jsonl")
+        vocabulary = CLEANUP_VOCABULARY
+        if name != "cleanup":  # the places of the whole map: every atom of both parts, named by its words
+            atoms = sorted({a for part in parts.values() for r in _rows(part) for a in parse(r["ltl"]).atoms})
+            vocabulary = folder / f"{name}_vocabulary.json"
+            vocabulary.write_text(json.dumps({a: a.replace("_", " ") for a in atoms}))
+        out[name] = (rows, [str(parts["dev"])], str(vocabulary))
     return out
 
 
-def evaluate(base_url: str, name: str, sets: dict, samples: int, k: int) -> dict[str, dict]:
+def evaluate(
+    base_url: str, name: str, sets: dict, samples: int, k: int, failures: int = 0
+) -> dict[str, dict]:
     from rbplatform import plugins
-    from rbplatform.translator_eval import dataset_vocabulary, evaluate_translator, load_dataset
+    from rbplatform.translator_eval import evaluate_translator, load_dataset
     from rbplatform.vocabulary import Vocabulary
 
     results = {}
@@ -87,17 +108,15 @@ def evaluate(base_url: str, name: str, sets: dict, samples: int, k: int) -> dict
         examples = load_dataset(path)
         if vocabulary_file:
             vocabulary = Vocabulary.from_file(vocabulary_file)
-        elif set_name == "babyai":
-            vocabulary = plugins.load("fluents", "babyai").vocabulary()
         else:
-            vocabulary = dataset_vocabulary(examples)
+            vocabulary = plugins.load("fluents", "babyai").vocabulary()
         translator = plugins.build(
             "translators",
             "llm",
             {"base_url": base_url, "model": name, "examples": pools, "samples": samples, "k": k},
         )
         report = evaluate_translator(translator, examples, vocabulary, dataset=str(path))
-        print(report.render(max_failures=0), flush=True)
+        print(report.render(max_failures=failures), flush=True)
         results[set_name] = {
             "rows": report.total,
             "accuracy": report.accuracy,
@@ -115,6 +134,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--base-url", help="use this running OpenAI-compatible endpoint instead of starting one")
     ap.add_argument("--name", default=None, help="the model name to send to --base-url")
+    ap.add_argument("--split", choices=("heldout", "dev"), default="heldout")
+    ap.add_argument("--sets", default="babyai,cleanup,drone", help="comma-separated (default: all three)")
+    ap.add_argument("--failures", type=int, default=0, help="failures to list (dev split only)")
     ap.add_argument("--limit", type=int, default=100, help="rows per set (default 100)")
     ap.add_argument("--samples", type=int, default=3)
     ap.add_argument("--k", type=int, default=10)
@@ -129,16 +151,23 @@ def main(argv: list[str] | None = None) -> int:
     from rbp_llm.serve import LlamaServer
 
     with tempfile.TemporaryDirectory() as tmp:
-        sets = datasets(Path(tmp), args.limit)
+        if args.failures and args.split != "dev":
+            ap.error("failures are listed on --split dev only (the held-out split is counted, not read)")
+        sets = {
+            k: v for k, v in datasets(Path(tmp), args.limit, args.split).items() if k in args.sets.split(",")
+        }
         if args.base_url:
-            results = evaluate(args.base_url, args.name or "default", sets, args.samples, args.k)
+            results = evaluate(
+                args.base_url, args.name or "default", sets, args.samples, args.k, args.failures
+            )
             model = args.name or args.base_url
         else:
             path = packaged_model(args.model) if args.model in PACKAGED else Path(args.model)
             with LlamaServer(path, threads=args.threads) as server:
-                results = evaluate(server.base_url, path.stem, sets, args.samples, args.k)
+                results = evaluate(server.base_url, path.stem, sets, args.samples, args.k, args.failures)
             model = path.name
-    record = {"model": model, "samples": args.samples, "k": args.k, "limit": args.limit, "sets": results}
+    record = {"model": model, "split": args.split, "samples": args.samples, "k": args.k, "limit": args.limit}
+    record["sets"] = results
     args.out.write_text(json.dumps(record, indent=2) + "\n")
     print(json.dumps(record, indent=2))
     return 0
