@@ -94,11 +94,11 @@ class Translator(Protocol):
     """What a translator plugin's factory returns.
 
     A translator may also offer ``revise(text, vocabulary, history) -> Translation`` (optional, not part of
-    the protocol's checks): ``rbp translate --interactive`` calls it with a person's correction ``text`` and
+    the protocol's checks): ``rbp translate --interactive`` calls it with the sentence ``text`` and
     ``history``, the earlier translations of the dialogue each with the correction the person gave to it
-    (a sequence of ``(Translation, str)``, oldest first, the last one answered by ``text``), so that it can
-    take the whole exchange into account (an LLM re-prompted with it). Without ``revise`` the correction is
-    translated as a rephrased sentence.
+    (a sequence of ``(Translation, str)``, oldest first, the latest correction last), so that it can take
+    the whole exchange into account (an LLM re-prompted with it). Without ``revise`` the latest correction
+    is translated as a rephrased sentence.
     """
 
     name: str

@@ -84,12 +84,12 @@ def choose(t: Translation, k: int) -> Translation:
 def retry(
     translator: Translator, text: str, vocabulary: Vocabulary, history: Sequence[tuple[Translation, str]]
 ) -> Translation:
-    """The translator's ``revise`` (optional: it sees the history) or, without one, the correction
-    translated as a rephrased sentence."""
+    """The translator's ``revise`` of the sentence ``text`` (optional: it sees the history, the last
+    correction included) or, without one, the last correction translated as a rephrased sentence."""
     revise = getattr(translator, "revise", None)
     if callable(revise):
         return revise(text, vocabulary, tuple(history))
-    return translator.translate(text, vocabulary)
+    return translator.translate(history[-1][1], vocabulary)
 
 
 def dialogue(
@@ -126,7 +126,7 @@ def dialogue(
             entry["answer"] = answer
         history.append((current, answer))
         try:
-            current = retry(translator, answer, vocabulary, history)
+            current = retry(translator, text, vocabulary, history)
         except RbpError as exc:
             entry["error"] = str(exc)
             show(f"the correction could not be translated: {exc}\n(keeping the previous translation)")

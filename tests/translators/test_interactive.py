@@ -244,12 +244,9 @@ def test_revise_receives_the_history():
     translation, interaction = dialogue(reviser, VOCAB, "go to a box and immediately open it", ask, print)
     assert translation.formula is parse("F(a & F b)")
     sentence = "go to a box and immediately open it"
-    assert reviser.calls == [
-        ("only the opening", [(sentence, "only the opening")]),
-        (
-            "first the box, then open it",
-            [(sentence, "only the opening"), ("only the opening", "first the box, then open it")],
-        ),
+    assert reviser.calls == [  # the sentence itself is revised; the corrections are the history
+        (sentence, [(sentence, "only the opening")]),
+        (sentence, [(sentence, "only the opening"), (sentence, "first the box, then open it")]),
     ]
     assert [e["answer"] for e in interaction] == ["only the opening", "first the box, then open it", "y"]
     assert [e["formula"] for e in interaction] == [str(parse("F(a & X b)")), "F b", str(parse("F(a & F b)"))]

@@ -16,7 +16,7 @@ import hashlib
 import json
 import os
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -158,15 +158,20 @@ class ExamplePool:
             self._embeddings = vecs
         return self._embeddings
 
-    def nearest(self, text: str, k: int) -> list[Example]:
-        """The ``k`` examples most similar to ``text``, best first (ties by id), never ``text`` itself."""
+    def nearest(self, text: str, k: int, exclude: Callable[[Example], bool] | None = None) -> list[Example]:
+        """The ``k`` examples most similar to ``text``, best first (ties by id), never ``text`` itself —
+        or, given ``exclude``, none it marks (a lifted pool excludes by the original sentence)."""
         if k <= 0 or not self.examples:
             return []
         query = self.encoder.encode([text])[0].float()
         sims = (self.embeddings @ query).tolist()
         own = normalise(text)
+
+        def excluded(i: int) -> bool:
+            return exclude(self.examples[i]) if exclude else self._norm[i] == own
+
         ranked = sorted(
-            (i for i in range(len(self)) if self._norm[i] != own),
+            (i for i in range(len(self)) if not excluded(i)),
             key=lambda i: (-round(sims[i], 6), self.examples[i].id),
         )
         return [self.examples[i] for i in ranked[:k]]

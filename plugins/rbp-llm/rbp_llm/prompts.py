@@ -39,6 +39,21 @@ STAGE2_SYSTEM = (
 )
 
 
+LIFTED_SYSTEM = (
+    "You translate a robot's instruction into a formula of linear temporal logic over finite traces. "
+    f"{OPERATORS} In the instruction, capital letters A, B, C, ... stand for the things it names; in the "
+    "formula, write them as lowercase letters inside these propositions:\n"
+)
+
+
+def lifted(text: str, examples: Sequence[Example], vocabulary: Vocabulary) -> list[Message]:
+    """The stage-1 conversation for a lifted sentence: the placeholders' propositions, lifted examples."""
+    system = LIFTED_SYSTEM + describe_vocabulary(vocabulary)
+    system += f"\nAnswer with the formula alone, or {NONE_ANSWER} when the instruction asks for nothing a "
+    system += "formula can state."
+    return [{"role": "system", "content": system}, *stage1(text, examples)[1:]]
+
+
 def instruction(text: str) -> str:
     return f"Instruction: {text}"
 
@@ -106,6 +121,9 @@ def _describe_objects(vocabulary: ObjectVocabulary) -> str:
         english = vocabulary.predicate_english.get(predicate, predicate.replace("_", " "))
         english = english.replace("{0}", "<object>").replace("{1}", "<object2>")
         lines.append(f"- {atom}: {english}")
+    if not vocabulary.colors and not vocabulary.locations:
+        lines.append(f"<object> is one of: {', '.join(vocabulary.types)}")
+        return "\n".join(lines)
     parts = ["<object> is [color_]type[_location]"]
     if vocabulary.colors:
         parts.append(f"colors: {', '.join(vocabulary.colors)}")

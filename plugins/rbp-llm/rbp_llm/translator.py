@@ -21,6 +21,7 @@ from typing import Any
 
 from rbplatform.errors import RbpError
 from rbplatform.logic import Formula, parse
+from rbplatform.referents import Lifted, lift, lift_formula, lower, placeholder_vocabulary
 from rbplatform.translate import Reading, Translation, TranslationError
 from rbplatform.vocabulary import Vocabulary
 
@@ -112,6 +113,7 @@ class LLMTranslator:
         timeout: float = 60.0,
         retries: int = 3,
         embedding_model: str | None = None,
+        lift: bool = True,
     ):
         if constraint not in CONSTRAINTS:
             raise RbpError(f"llm constraint must be one of {', '.join(CONSTRAINTS)}, not {constraint!r}")
@@ -126,7 +128,9 @@ class LLMTranslator:
         self.stages, self.constraint, self.repair_rounds = stages, constraint, repair_rounds
         self.max_tokens = max_tokens
         self.embedding_model = embedding_model
+        self.lift = lift
         self._pool = None
+        self._lifted: dict[int, tuple[Vocabulary, Any, dict[str, str]]] = {}  # id(vocabulary) -> pool
 
     # -- the translator interface -------------------------------------------------------------------
     def translate(self, text: str, vocabulary: Vocabulary) -> Translation:
@@ -140,15 +144,25 @@ class LLMTranslator:
         if not re.search(r"[^\W\d_]", text):
             raise TranslationError("nothing to translate: the sentence has no words", text)
         started = time.monotonic()
-        examples = self.pool().nearest(text, self.k) if self.k else []
-        first = prompts.stage1(text, examples)
-        for translation, said in history:
-            first += prompts.correction(str(translation.formula), said)
-        runs = [self._sample(text, vocabulary, first, i) for i in range(self.samples)]
+        lifted = self._lifting(text, vocabulary)
+        if lifted is not None:
+            domain = placeholder_vocabulary(lifted, vocabulary)
+            examples = self._lifted_examples(text, lifted, vocabulary)
+            first = prompts.lifted(lifted.text, examples, domain)
+            for translation, said in history:
+                shown = lift_formula(translation.formula, lifted, vocabulary) or translation.formula
+                first += prompts.correction(str(shown), said)
+            runs = [self._sample_lifted(first, lifted, domain, vocabulary, i) for i in range(self.samples)]
+        else:
+            examples = self.pool().nearest(text, self.k) if self.k else []
+            first = prompts.stage1(text, examples)
+            for translation, said in history:
+                first += prompts.correction(str(translation.formula), said)
+            runs = [self._sample(text, vocabulary, first, i) for i in range(self.samples)]
         record = {
             "model": self.client.model,
             "base_url": self.client.base_url,
-            "stages": self.stages,
+            "stages": "lifted" if lifted is not None else self.stages,
             "constraint": self.constraint,
             "examples": [e.id for e in examples],
             "prompt_sha256": sha256(first),
@@ -164,7 +178,8 @@ class LLMTranslator:
         readings = tuple(
             Reading(f, n / self.samples, self._derivation(f, n, valid, examples)) for f, n in classes
         )
-        return Translation(text, readings, self.name, {"llm": record})
+        extra = {"llm": record, **(lifted.as_dict() if lifted is not None else {})}
+        return Translation(text, readings, self.name, extra)
 
     # -- one sample -----------------------------------------------------------------------------------
     def _sample(self, text: str, vocabulary: Vocabulary, first: list[Message], i: int) -> _Sample:
@@ -185,6 +200,66 @@ class LLMTranslator:
         except RbpError as exc:
             sample.error = str(exc)
         return sample
+
+    def _sample_lifted(
+        self, first: list[Message], lifted: Lifted, domain: Vocabulary, vocabulary: Vocabulary, i: int
+    ) -> _Sample:
+        """One answer over the placeholders, its atoms put back (the grounding is the lifting's)."""
+        sample = _Sample(self.seed + i, 0.0 if i == 0 else self.temperature)
+        try:
+            formula = self._ask(sample, first, domain)
+            sample.stage1 = str(formula)
+            sample.formula = lower(formula, lifted)
+            vocabulary.check(sorted(sample.formula.atoms))
+        except _Refused:
+            sample.refused = True
+        except LLMServerError:
+            raise
+        except RbpError as exc:
+            sample.formula, sample.error = None, str(exc)
+        return sample
+
+    def _lifting(self, text: str, vocabulary: Vocabulary) -> Lifted | None:
+        """``text`` lifted, or None: lifting is off, finds no referent, or no pool example lifts over this
+        domain (then the unlifted examples at least show the formula syntax)."""
+        if not self.lift:
+            return None
+        lifted = lift(text, vocabulary)
+        if not lifted.referents or (self.k and not len(self._lifted_pool(vocabulary)[0])):
+            return None
+        return lifted
+
+    def _lifted_examples(self, text: str, lifted: Lifted, vocabulary: Vocabulary) -> list:
+        """The ``k`` lifted examples nearest the lifted sentence, never one lifted from ``text`` itself."""
+        if not self.k:
+            return []
+        from .examples import normalise
+
+        pool, originals = self._lifted_pool(vocabulary)
+        own = normalise(text)
+        return pool.nearest(lifted.text, self.k, lambda e: originals[e.id] == own)
+
+    def _lifted_pool(self, vocabulary: Vocabulary) -> tuple[Any, dict[str, str]]:
+        """The example pool lifted over ``vocabulary`` (the examples whose atoms all lift, each lifted
+        sentence once) and each example's original sentence, normalised."""
+        key = id(vocabulary)
+        if key not in self._lifted:
+            from .examples import Example, ExamplePool, normalise
+
+            kept: dict[tuple[str, str], Example] = {}
+            originals: dict[str, str] = {}
+            for e in self.pool().examples:
+                lifted = lift(e.nl, vocabulary)
+                formula = lift_formula(parse(e.ltl), lifted, vocabulary) if lifted.referents else None
+                if formula is not None and (lifted.text.lower(), str(formula)) not in kept:
+                    kept[lifted.text.lower(), str(formula)] = Example(
+                        e.id, lifted.text, str(formula), e.source
+                    )
+                    originals[e.id] = normalise(e.nl)
+            pool = ExamplePool(list(kept.values()), encoder=self.pool().encoder)
+            self._lifted[key] = (vocabulary, pool, originals)
+        _, pool, originals = self._lifted[key]
+        return pool, originals
 
     def _ask(
         self,

@@ -27,7 +27,7 @@ ROOMS = Vocabulary.from_mapping(
 
 
 def llm(url: str, **options) -> LLMTranslator:
-    return LLMTranslator(base_url=url, k=0, **options)
+    return LLMTranslator(base_url=url, k=0, lift=False, **options)
 
 
 def test_votes_group_formulas_by_language_not_by_string():
@@ -168,7 +168,7 @@ def test_the_real_server_gives_the_same_record_for_the_same_seeds(llama_server):
 def test_the_nearest_examples_of_the_shipped_pool_are_earlier_turns(scripted):
     url, seen = scripted([(200, completion("F picked_up_purple_key"))])
     babyai = plugins.load("fluents", "babyai").vocabulary()
-    t = LLMTranslator(base_url=url, k=3, samples=1).translate("pick up the purple key", babyai)
+    t = LLMTranslator(base_url=url, k=3, samples=1, lift=False).translate("pick up the purple key", babyai)
     assert str(t.formula) == "F picked_up_purple_key" and len(seen) == 1
     ids = t.extra["llm"]["examples"]
     assert len(ids) == 3 and all(i.startswith("babyai-") for i in ids)
@@ -194,3 +194,32 @@ def test_a_correction_in_rbp_translate_interactive_reprompts_the_model(scripted,
     assert result["llm"]["corrections"] == ["the blue one, not the red one"]
     correction = seen[1]["body"]["messages"][-1]["content"]
     assert correction.startswith("That is not what I meant: the blue one, not the red one")
+
+
+def test_a_lifted_sentence_is_translated_over_placeholders_and_grounded_back(scripted):
+    url, seen = scripted([(200, completion("F(a & F b)"))])
+    t = LLMTranslator(base_url=url, k=0, samples=1).translate("go to the red room, then the kitchen", ROOMS)
+    assert str(t.formula) == "F(red_room & F kitchen)"
+    body = seen[0]["body"]
+    assert body["messages"][-1]["content"] == "Instruction: go to A, then B"
+    assert 'atom ::= "a" | "b"' in body["grammar"]
+    assert [(r["words"], r["grounded"]) for r in t.extra["referents"]] == [
+        ("the red room", "red_room"),
+        ("the kitchen", "kitchen"),
+    ]
+    assert t.extra["llm"]["samples"][0]["stage1"] == "F(a & F b)"
+
+
+def test_lifted_examples_teach_the_structure_and_never_the_sentence_itself(scripted):
+    url, seen = scripted([(200, completion("F(at_a & F opened_b)"))])
+    babyai = plugins.load("fluents", "babyai").vocabulary()
+    text = "go to the green box, then open the red door"
+    t = LLMTranslator(base_url=url, k=4, samples=1).translate(text, babyai)
+    assert str(t.formula) == "F(at_green_box & F opened_red_door)"
+    messages = seen[0]["body"]["messages"]
+    assert messages[-1]["content"] == "Instruction: go to A, then open B"
+    shown = messages[1:-1]
+    colours = re.compile(r"\b(red|green|blue|purple|yellow|grey)\b")
+    assert len(shown) == 8 and not any(colours.search(m["content"]) for m in shown)
+    for answer in (m["content"] for m in shown if m["role"] == "assistant"):  # objects are placeholders
+        assert all(re.search(r"(^|_)[a-h](_|$)", atom) for atom in parse(answer).atoms), answer

@@ -1,0 +1,223 @@
+"""Referring expressions: find the words that name a domain's things, ground them, lift them out.
+
+Lang2LTL and LIMP translate in three steps: recognise the referring expressions, ground each in the domain,
+translate the *lifted* sentence — the referents replaced by placeholders — and put the atoms back. Lifting
+makes sentences about different things the same sentence ("go to the red room" and "go to the blue room"
+both read "go to A"), so that a translator, or an example retrieved for an LLM, is about temporal structure
+only. Any translator may use this stage; it knows vocabularies, not domains:
+
+- a plain :class:`Vocabulary` names whole propositions: a run of words that a proposition's English names
+  contain, with at least one word that tells propositions apart, grounds to the proposition whose name it
+  covers best ("blue area" -> ``blue_room``; "landmark one" -> ``landmark_1``);
+- an :class:`ObjectVocabulary` names objects: ``[the|a] [colour] type [location]`` ("the red ball on your
+  left" -> ``red_ball_left``), which fill its predicate templates.
+
+>>> rooms = Vocabulary.from_mapping({"red_room": "red room", "blue_room": ["blue room", "purple room"]})
+>>> lifted = lift("go to the purple room, then red", rooms)
+>>> lifted.text, lifted.placeholders
+('go to A, then B', {'a': 'blue_room', 'b': 'red_room'})
+>>> str(lower(parse("F(a & F b)"), lifted))
+'F(blue_room & F red_room)'
+"""
+
+from __future__ import annotations
+
+import re
+import string
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+from rbplatform.logic import Formula, parse
+from rbplatform.vocabulary import ObjectDescription, ObjectVocabulary, Vocabulary
+
+ARTICLES = frozenset({"the", "a", "an"})
+NUMBERS = {"one": "1", "two": "2", "three": "3", "four": "4", "five": "5", "six": "6", "seven": "7"}
+ATOM = re.compile(r"\b[a-z][a-z0-9_]*\b")
+RESERVED = frozenset({"true", "false"})
+
+
+@dataclass(frozen=True)
+class Referent:
+    """A span of the sentence grounded in the domain: a proposition (``kind="atom"``) or an object
+    description (``kind="object"``), with how well the words matched and the other candidates."""
+
+    start: int
+    end: int
+    words: str
+    value: str
+    kind: str
+    score: float = 1.0
+    alternatives: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Lifted:
+    """A sentence with its referents replaced by ``A``, ``B``, ...; ``placeholders`` maps the lower-case
+    placeholder (as it appears in lifted formulas) to the grounded proposition or object token."""
+
+    text: str
+    referents: tuple[Referent, ...]
+    placeholders: Mapping[str, str]
+    kind: str
+
+    def as_dict(self) -> dict:
+        return {
+            "lifted": self.text,
+            "referents": [
+                {"words": r.words, "span": [r.start, r.end], "grounded": r.value, "score": round(r.score, 3)}
+                | ({"alternatives": list(r.alternatives)} if r.alternatives else {})
+                for r in self.referents
+            ],
+        }
+
+
+def _tokens(text: str) -> list[tuple[str, int, int]]:
+    words = re.finditer(r"[a-z0-9]+", text.lower())
+    return [(NUMBERS.get(m.group(), m.group()), m.start(), m.end()) for m in words]
+
+
+def find_referents(text: str, vocabulary: Vocabulary) -> list[Referent]:
+    """The referring expressions of ``text`` in ``vocabulary``, left to right, not overlapping."""
+    if isinstance(vocabulary, ObjectVocabulary) and vocabulary.templates:
+        return _objects(text, vocabulary)
+    return _propositions(text, vocabulary)
+
+
+def _propositions(text: str, vocabulary: Vocabulary) -> list[Referent]:
+    names = {
+        atom: [[w for w, _, _ in _tokens(n)] for n in (*english, atom.replace("_", " "))]
+        for atom, english in vocabulary.propositions.items()
+    }
+    vocab_words = {w for ns in names.values() for n in ns for w in n} - ARTICLES
+    shared = set.intersection(*({w for n in ns for w in n} for ns in names.values())) if names else set()
+    tokens = _tokens(text)
+    found: list[Referent] = []
+    i = 0
+    while i < len(tokens):
+        j = i
+        while j < len(tokens) and tokens[j][0] in vocab_words:
+            j += 1
+        run = [w for w, _, _ in tokens[i:j]]
+        if not run or not set(run) - shared:
+            i = max(j, i + 1)
+            continue
+        scored = sorted(
+            ((len(set(run) & set(n)) / len(set(n) | set(run)), atom) for atom, ns in names.items() for n in ns
+             if set(run) - shared <= set(n)),
+            reverse=True,
+        )  # fmt: skip
+        if scored:
+            best: dict[str, float] = {}
+            for score, atom in scored:
+                best.setdefault(atom, score)
+            ranked = sorted(best, key=lambda a: (-best[a], a))
+            top, others = ranked[0], tuple(ranked[1:3])
+            if others and best[others[0]] == best[top]:  # the words do not tell them apart: no referent
+                i = j
+                continue
+            first = tokens[i - 1][1] if i > 0 and tokens[i - 1][0] in ARTICLES else tokens[i][1]
+            found.append(Referent(first, tokens[j - 1][2], text[first : tokens[j - 1][2]], top, "atom",
+                                  best[top], others))  # fmt: skip
+        i = j
+    return found
+
+
+def _location_phrases(vocabulary: ObjectVocabulary) -> list[tuple[list[str], str]]:
+    """Token sequences that say each location (``on the left``, ``on your left``, ``in front of you``)."""
+    phrases = []
+    for loc in vocabulary.locations:
+        words = vocabulary.location_english.get(loc, loc).split()
+        for variant in (words, [("your" if w == "the" else w) for w in words]):
+            phrases += [([*variant, "of", "you"], loc), ([*variant, "you"], loc), (variant, loc)]
+    return sorted(phrases, key=lambda p: -len(p[0]))
+
+
+def _objects(text: str, vocabulary: ObjectVocabulary) -> list[Referent]:
+    tokens = _tokens(text)
+    words = [w for w, _, _ in tokens]
+    locations = _location_phrases(vocabulary)
+    found = []
+    for i, word in enumerate(words):
+        singular = next((word[: -len(e)] for e in ("es", "s") if word.endswith(e) and word[: -len(e)]
+                         in vocabulary.types), word)  # fmt: skip
+        if singular not in vocabulary.types:
+            continue
+        start, color = i, None
+        if i > 0 and words[i - 1] in vocabulary.colors:
+            start, color = i - 1, words[i - 1]
+        if start > 0 and words[start - 1] in ARTICLES:
+            start -= 1
+        end, loc = i + 1, None
+        for phrase, where in locations:
+            if words[i + 1 : i + 1 + len(phrase)] == phrase and not (where == "behind" and len(phrase) == 1):
+                end, loc = i + 1 + len(phrase), where
+                break
+        token = ObjectDescription(singular, color, loc).token
+        first, last = tokens[start][1], tokens[end - 1][2]
+        found.append(Referent(first, last, text[first:last], token, "object"))
+    return found
+
+
+def lift(text: str, vocabulary: Vocabulary) -> Lifted:
+    """``text`` with each referent replaced by a capital placeholder; the same grounding, the same one."""
+    referents = find_referents(text, vocabulary)
+    kind = "object" if isinstance(vocabulary, ObjectVocabulary) and vocabulary.templates else "atom"
+    letters: dict[str, str] = {}
+    pieces, last = [], 0
+    for r in referents:
+        letter = letters.setdefault(r.value, string.ascii_uppercase[len(letters) % 26])
+        pieces += [text[last : r.start], letter]
+        last = r.end
+    pieces.append(text[last:])
+    placeholders = {letter.lower(): value for value, letter in letters.items()}
+    return Lifted("".join(pieces), tuple(referents), placeholders, kind)
+
+
+def _rename(formula: Formula, rename) -> Formula:
+    return parse(ATOM.sub(lambda m: m.group() if m.group() in RESERVED else rename(m.group()), str(formula)))
+
+
+def lower(formula: Formula, lifted: Lifted) -> Formula:
+    """A lifted formula's placeholders replaced by what they stand for (objects inside atoms)."""
+    if lifted.kind == "atom":
+        return _rename(formula, lambda atom: lifted.placeholders.get(atom, atom))
+    return _rename(
+        formula, lambda atom: "_".join(lifted.placeholders.get(part, part) for part in atom.split("_"))
+    )
+
+
+def lift_formula(formula: Formula, lifted: Lifted, vocabulary: Vocabulary) -> Formula | None:
+    """``formula`` over placeholders instead of ``lifted``'s referents, or None when one of its atoms (or
+    objects) is not among them — an example that does not lift cleanly."""
+    back = {value: letter for letter, value in lifted.placeholders.items()}
+    missing = False
+
+    def rename(atom: str) -> str:
+        nonlocal missing
+        if lifted.kind == "atom":
+            missing |= atom not in back
+            return back.get(atom, atom)
+        parsed = vocabulary.parse(atom) if isinstance(vocabulary, ObjectVocabulary) else None
+        if parsed is None:
+            missing = True
+            return atom
+        predicate, objects = parsed
+        if any(o.token not in back for o in objects):
+            missing = True
+            return atom
+        return vocabulary.templates[predicate].format(*(back[o.token] for o in objects))
+
+    out = _rename(formula, rename)
+    return None if missing else out
+
+
+def placeholder_vocabulary(lifted: Lifted, vocabulary: Vocabulary) -> Vocabulary:
+    """The vocabulary of lifted formulas: the placeholders as propositions, or as the only objects."""
+    letters: Sequence[str] = sorted(lifted.placeholders)
+    if lifted.kind == "atom":
+        return Vocabulary.from_atoms(letters, name=f"{vocabulary.name} (lifted)")
+    assert isinstance(vocabulary, ObjectVocabulary)
+    return ObjectVocabulary(
+        name=f"{vocabulary.name} (lifted)", types=tuple(letters), templates=vocabulary.templates,
+        predicate_english=vocabulary.predicate_english,
+    )  # fmt: skip
