@@ -1,12 +1,14 @@
 """The ``llm`` translator: LIMP's two stages against an OpenAI-compatible server, voted by DFA language.
 
-For each of ``samples`` answers (the first greedy, the others sampled at ``temperature`` with seeds
-``seed + i``): stage 1 asks for a formula over propositions the model names, with the ``k`` examples most
-similar to the sentence; stage 2 rewrites it with the domain's propositions (skipped when stage 1 already
-used only those). Answers are grammar-constrained where the server can (``constraint``), and checked anyway:
-an answer that does not parse or ground is quoted back to the model, at most ``repair_rounds`` times.
-The valid answers are grouped by language equivalence of their DFAs; each class is a ``Reading`` scored by
-its share of the votes, so a split vote is an ambiguous translation.
+A sentence whose referring expressions ground in the domain is *lifted* first (``rbplatform.referents``,
+Lang2LTL): the model sees "go to A, then open B" and lifted examples, answers over the placeholders, and the
+grounding puts the atoms back. Otherwise stage 1 asks for a formula over propositions the model names, with
+the ``k`` examples most similar to the sentence, and stage 2 rewrites it with the domain's propositions
+(skipped when stage 1 already used only those). Either way ``samples`` answers are asked for (the first
+greedy, the others at ``temperature`` with seeds ``seed + i``), grammar-constrained where the server can
+(``constraint``) and checked anyway: an answer that does not parse or ground is quoted back to the model, at
+most ``repair_rounds`` times. The valid answers are grouped by language equivalence of their DFAs; each class
+is a ``Reading`` scored by its share of the votes, so a split vote is an ambiguous translation.
 """
 
 from __future__ import annotations
@@ -176,7 +178,7 @@ class LLMTranslator:
         classes = vote([r.formula for r in valid])
         record["votes"] = [n for _, n in classes]
         readings = tuple(
-            Reading(f, n / self.samples, self._derivation(f, n, valid, examples)) for f, n in classes
+            Reading(f, n / self.samples, self._derivation(f, n, valid, examples, lifted)) for f, n in classes
         )
         extra = {"llm": record, **(lifted.as_dict() if lifted is not None else {})}
         return Translation(text, readings, self.name, extra)
@@ -314,13 +316,18 @@ class LLMTranslator:
         )
 
     # -- results ---------------------------------------------------------------------------------------
-    def _derivation(self, formula: Formula, votes: int, valid: list[_Sample], examples) -> tuple[str, ...]:
+    def _derivation(
+        self, formula: Formula, votes: int, valid: list[_Sample], examples, lifted: Lifted | None
+    ) -> tuple[str, ...]:
         first = next(r for r in valid if same_language(r.formula, formula))
         lines = [f"votes: {votes} of {self.samples} samples ({self.client.model})"]
         if examples:
             lines.append(
                 "examples: " + ", ".join(e.id for e in examples[:3]) + (" …" if len(examples) > 3 else "")
             )
+        if lifted is not None:
+            lines += [f"lifted: {lifted.text} → {first.stage1}", f"grounded: {first.formula}"]
+            return tuple(lines)
         if first.stage1 is not None:
             lines.append(f"stage 1: {first.stage1}")
         lines.append(f"{'stage 2' if self.stages == 2 else 'answer'}: {first.formula}")
