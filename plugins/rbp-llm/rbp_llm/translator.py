@@ -104,7 +104,7 @@ class LLMTranslator:
         model: str = "local",
         api_key_env: str | None = None,
         examples: Sequence[str] = ("babyai",),
-        k: int = 10,
+        k: int = 5,
         samples: int = 3,
         temperature: float = 0.7,
         seed: int = 0,
@@ -116,6 +116,7 @@ class LLMTranslator:
         retries: int = 3,
         embedding_model: str | None = None,
         lift: bool = True,
+        min_agreement: float = 0.0,
     ):
         if constraint not in CONSTRAINTS:
             raise RbpError(f"llm constraint must be one of {', '.join(CONSTRAINTS)}, not {constraint!r}")
@@ -131,6 +132,11 @@ class LLMTranslator:
         self.max_tokens = max_tokens
         self.embedding_model = embedding_model
         self.lift = lift
+        if not 0.0 <= min_agreement <= 1.0:
+            raise RbpError(
+                f"llm min_agreement must be a share of the samples in [0, 1], not {min_agreement!r}"
+            )
+        self.min_agreement = min_agreement
         self._pool = None
         self._lifted: dict[int, tuple[Vocabulary, Any, dict[str, str]]] = {}  # id(vocabulary) -> pool
 
@@ -177,6 +183,14 @@ class LLMTranslator:
             raise self._failure(text, runs, vocabulary)
         classes = vote([r.formula for r in valid])
         record["votes"] = [n for _, n in classes]
+        if classes[0][1] / self.samples < self.min_agreement:
+            raise TranslationError(
+                f"the model's samples disagree: the likeliest reading has {classes[0][1]} of {self.samples} "
+                f"votes, below min_agreement {self.min_agreement:g} (readings: "
+                + "; ".join(f"{f} ×{n}" for f, n in classes)
+                + ")",
+                text,
+            )
         readings = tuple(
             Reading(f, n / self.samples, self._derivation(f, n, valid, examples, lifted)) for f, n in classes
         )

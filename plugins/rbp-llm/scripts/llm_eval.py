@@ -96,9 +96,8 @@ def datasets(folder: Path, limit: int, split: str) -> dict[str, tuple[Path, list
     return out
 
 
-def evaluate(
-    base_url: str, name: str, sets: dict, samples: int, k: int, failures: int = 0
-) -> dict[str, dict]:
+def evaluate(base_url: str, name: str, sets: dict, options: dict, failures: int = 0) -> dict[str, dict]:
+    """Each set's report; ``options`` are the llm translator's (samples, k, min_agreement)."""
     from rbplatform import plugins
     from rbplatform.translator_eval import evaluate_translator, load_dataset
     from rbplatform.vocabulary import Vocabulary
@@ -110,11 +109,8 @@ def evaluate(
             vocabulary = Vocabulary.from_file(vocabulary_file)
         else:
             vocabulary = plugins.load("fluents", "babyai").vocabulary()
-        translator = plugins.build(
-            "translators",
-            "llm",
-            {"base_url": base_url, "model": name, "examples": pools, "samples": samples, "k": k},
-        )
+        settings = {"base_url": base_url, "model": name, "examples": pools, **options}
+        translator = plugins.build("translators", "llm", settings)
         report = evaluate_translator(translator, examples, vocabulary, dataset=str(path))
         print(report.render(max_failures=failures), flush=True)
         results[set_name] = {
@@ -139,7 +135,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--failures", type=int, default=0, help="failures to list (dev split only)")
     ap.add_argument("--limit", type=int, default=100, help="rows per set (default 100)")
     ap.add_argument("--samples", type=int, default=3)
-    ap.add_argument("--k", type=int, default=10)
+    ap.add_argument("--k", type=int, default=5)
+    ap.add_argument("--min-agreement", type=float, default=0.0, help="the translator's min_agreement")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", type=Path, default=Path("llm_eval.json"))
     args = ap.parse_args(argv)
@@ -150,6 +147,7 @@ def main(argv: list[str] | None = None) -> int:
     from rbp_llm.models import PACKAGED, packaged_model
     from rbp_llm.serve import LlamaServer
 
+    options = {"samples": args.samples, "k": args.k, "min_agreement": args.min_agreement}
     with tempfile.TemporaryDirectory() as tmp:
         if args.failures and args.split != "dev":
             ap.error("failures are listed on --split dev only (the held-out split is counted, not read)")
@@ -157,16 +155,14 @@ def main(argv: list[str] | None = None) -> int:
             k: v for k, v in datasets(Path(tmp), args.limit, args.split).items() if k in args.sets.split(",")
         }
         if args.base_url:
-            results = evaluate(
-                args.base_url, args.name or "default", sets, args.samples, args.k, args.failures
-            )
+            results = evaluate(args.base_url, args.name or "default", sets, options, args.failures)
             model = args.name or args.base_url
         else:
             path = packaged_model(args.model) if args.model in PACKAGED else Path(args.model)
             with LlamaServer(path, threads=args.threads) as server:
-                results = evaluate(server.base_url, path.stem, sets, args.samples, args.k, args.failures)
+                results = evaluate(server.base_url, path.stem, sets, options, args.failures)
             model = path.name
-    record = {"model": model, "split": args.split, "samples": args.samples, "k": args.k, "limit": args.limit}
+    record = {"model": model, "split": args.split, "limit": args.limit, **options}
     record["sets"] = results
     args.out.write_text(json.dumps(record, indent=2) + "\n")
     print(json.dumps(record, indent=2))

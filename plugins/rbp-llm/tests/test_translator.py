@@ -223,3 +223,14 @@ def test_lifted_examples_teach_the_structure_and_never_the_sentence_itself(scrip
     assert len(shown) == 8 and not any(colours.search(m["content"]) for m in shown)
     for answer in (m["content"] for m in shown if m["role"] == "assistant"):  # objects are placeholders
         assert all(re.search(r"(^|_)[a-h](_|$)", atom) for atom in parse(answer).atoms), answer
+
+
+def test_a_vote_below_min_agreement_is_an_error_that_lists_the_readings(scripted):
+    answers = ["F red_room", "F blue_room", "F(red_room)"]
+    url, _ = scripted([(200, completion(a)) for a in answers])
+    assert llm(url, samples=3, min_agreement=0.6).translate("go to a room", ROOMS).readings[0].score > 0.6
+    url, _ = scripted([(200, completion(a)) for a in ["F red_room", "F blue_room", "F kitchen"]])
+    with pytest.raises(
+        TranslationError, match=r"1 of 3 votes, below min_agreement 0.6 \(readings: F red_room ×1"
+    ):
+        llm(url, samples=3, min_agreement=0.6).translate("go to a room", ROOMS)

@@ -6,9 +6,10 @@ options:
   model: local
   api_key_env: null     # the NAME of an environment variable holding the key (never the key itself)
   examples: [babyai]    # example pools: "babyai" (shipped) or JSONL files of {nl, ltl}
-  k: 10                 # examples retrieved per sentence by embedding similarity
+  k: 5                  # examples retrieved per sentence by embedding similarity (LIMP: 10)
   samples: 3            # answers voted by DFA language; the first is greedy
   temperature: 0.7      # of the samples after the first
+  min_agreement: 0.0    # below this share of votes for the likeliest reading: an error, not a guess
   seed: 0
   stages: 2             # 1: straight to the domain's propositions
   constraint: gbnf      # gbnf (llama.cpp), json_schema (vLLM, OpenAI, Ollama), none
