@@ -28,6 +28,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from rbplatform.logic import Formula, parse
+from rbplatform.translate import TranslationError
 from rbplatform.vocabulary import ObjectDescription, ObjectVocabulary, Vocabulary
 
 ARTICLES = frozenset({"the", "a", "an"})
@@ -44,7 +45,7 @@ class Referent:
     start: int
     end: int
     words: str
-    value: str
+    value: str | None  # None: the words name something the domain cannot tell (see ``alternatives``)
     kind: str
     score: float = 1.0
     alternatives: tuple[str, ...] = ()
@@ -59,6 +60,7 @@ class Lifted:
     referents: tuple[Referent, ...]
     placeholders: Mapping[str, str]
     kind: str
+    unresolved: tuple[Referent, ...] = ()
 
     def as_dict(self) -> dict:
         return {
@@ -77,7 +79,9 @@ def _tokens(text: str) -> list[tuple[str, int, int]]:
 
 
 def find_referents(text: str, vocabulary: Vocabulary) -> list[Referent]:
-    """The referring expressions of ``text`` in ``vocabulary``, left to right, not overlapping."""
+    """The referring expressions of ``text`` in ``vocabulary``, left to right, not overlapping; one whose
+    words fit several groundings equally ("the chair" with two rooms with chairs) or carry a word the domain
+    lacks ("the big ball") has ``value`` None and its candidates as ``alternatives``."""
     if isinstance(vocabulary, ObjectVocabulary) and vocabulary.templates:
         return _objects(text, vocabulary)
     return _propositions(text, vocabulary)
@@ -112,12 +116,13 @@ def _propositions(text: str, vocabulary: Vocabulary) -> list[Referent]:
                 best.setdefault(atom, score)
             ranked = sorted(best, key=lambda a: (-best[a], a))
             top, others = ranked[0], tuple(ranked[1:3])
-            if others and best[others[0]] == best[top]:  # the words do not tell them apart: no referent
-                i = j
-                continue
             first = tokens[i - 1][1] if i > 0 and tokens[i - 1][0] in ARTICLES else tokens[i][1]
-            found.append(Referent(first, tokens[j - 1][2], text[first : tokens[j - 1][2]], top, "atom",
-                                  best[top], others))  # fmt: skip
+            words = text[first : tokens[j - 1][2]]
+            if others and best[others[0]] == best[top]:  # the words do not tell them apart
+                tied = tuple(a for a in ranked if best[a] == best[top])
+                found.append(Referent(first, tokens[j - 1][2], words, None, "atom", best[top], tied))
+            else:
+                found.append(Referent(first, tokens[j - 1][2], words, top, "atom", best[top], others))
         i = j
     return found
 
@@ -145,6 +150,9 @@ def _objects(text: str, vocabulary: ObjectVocabulary) -> list[Referent]:
         start, color = i, None
         if i > 0 and words[i - 1] in vocabulary.colors:
             start, color = i - 1, words[i - 1]
+        unknown = start >= 2 and words[start - 2] in ARTICLES and words[start - 1] not in ARTICLES
+        if unknown:  # "the big ball": a word between the article and the object the domain cannot place
+            start -= 1
         if start > 0 and words[start - 1] in ARTICLES:
             start -= 1
         end, loc = i + 1, None
@@ -154,13 +162,17 @@ def _objects(text: str, vocabulary: ObjectVocabulary) -> list[Referent]:
                 break
         token = ObjectDescription(singular, color, loc).token
         first, last = tokens[start][1], tokens[end - 1][2]
-        found.append(Referent(first, last, text[first:last], token, "object"))
+        if unknown:
+            found.append(Referent(first, last, text[first:last], None, "object", 0.0, (token,)))
+        else:
+            found.append(Referent(first, last, text[first:last], token, "object"))
     return found
 
 
 def lift(text: str, vocabulary: Vocabulary) -> Lifted:
     """``text`` with each referent replaced by a capital placeholder; the same grounding, the same one."""
-    referents = find_referents(text, vocabulary)
+    found = find_referents(text, vocabulary)
+    referents = [r for r in found if r.value is not None]
     kind = "object" if isinstance(vocabulary, ObjectVocabulary) and vocabulary.templates else "atom"
     letters: dict[str, str] = {}
     pieces, last = [], 0
@@ -170,7 +182,19 @@ def lift(text: str, vocabulary: Vocabulary) -> Lifted:
         last = r.end
     pieces.append(text[last:])
     placeholders = {letter.lower(): value for value, letter in letters.items()}
-    return Lifted("".join(pieces), tuple(referents), placeholders, kind)
+    unresolved = tuple(r for r in found if r.value is None)
+    return Lifted("".join(pieces), tuple(referents), placeholders, kind, unresolved)
+
+
+def unresolved_error(text: str, referent: Referent, vocabulary: Vocabulary) -> TranslationError:
+    """The error for a referent that does not ground: its span, and the closest groundings."""
+    closest = " or ".join(referent.alternatives)
+    if referent.kind == "atom":
+        reason = f"cannot tell which of {vocabulary.name}'s propositions {referent.words!r} means: {closest}"
+    else:
+        reason = f"{referent.words!r} has a word that is no colour, type or location of {vocabulary.name}"
+        reason += f" (the closest object: {closest})"
+    return TranslationError(reason, text, (referent.start, referent.end))
 
 
 def _rename(formula: Formula, rename) -> Formula:

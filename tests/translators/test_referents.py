@@ -7,7 +7,14 @@ import pytest
 
 from rbplatform import plugins
 from rbplatform.logic import parse
-from rbplatform.referents import find_referents, lift, lift_formula, lower, placeholder_vocabulary
+from rbplatform.referents import (
+    find_referents,
+    lift,
+    lift_formula,
+    lower,
+    placeholder_vocabulary,
+    unresolved_error,
+)
 from rbplatform.vocabulary import Vocabulary
 
 CLEANUP = Vocabulary.from_mapping(
@@ -83,3 +90,25 @@ def test_a_lifted_formula_goes_back_to_the_domain_and_an_example_lifts_only_whol
     rooms = lift("go to the pink room", CLEANUP)
     assert lift_formula(parse("F red_room & G !blue_room"), rooms, CLEANUP) is None
     assert str(lower(parse("F a & G !a"), rooms)) == "F red_room & G !red_room"
+
+
+def test_words_that_fit_several_groundings_or_none_are_unresolved_not_guessed(babyai):
+    chairs = Vocabulary.from_mapping({"red_room_with_chair": "red room with chair", "blue_room": "blue room",
+                                      "green_room_with_chair": "green room with chair"})  # fmt: skip
+    out = lift("bring the chair to the blue room", chairs)
+    assert out.text == "bring the chair to A"
+    (chair,) = out.unresolved
+    assert (chair.words, chair.value, chair.alternatives) == (
+        "the chair",
+        None,
+        ("green_room_with_chair", "red_room_with_chair"),
+    )
+    error = unresolved_error(out.text, chair, chairs)
+    assert "'the chair' means: green_room_with_chair or red_room_with_chair" in str(error) and error.span == (
+        6,
+        15,
+    )
+    big = lift("go to the big red box and the key", babyai)
+    assert big.text == "go to the big red box and A" and big.unresolved[0].alternatives == ("red_box",)
+    assert "the closest object: red_box" in str(unresolved_error(big.text, big.unresolved[0], babyai))
+    assert not lift("go to the red box", babyai).unresolved

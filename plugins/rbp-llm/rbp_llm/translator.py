@@ -23,7 +23,7 @@ from typing import Any
 
 from rbplatform.errors import RbpError
 from rbplatform.logic import Formula, parse
-from rbplatform.referents import Lifted, lift, lift_formula, lower, placeholder_vocabulary
+from rbplatform.referents import Lifted, lift, lift_formula, lower, placeholder_vocabulary, unresolved_error
 from rbplatform.translate import Reading, Translation, TranslationError
 from rbplatform.vocabulary import Vocabulary
 
@@ -241,6 +241,8 @@ class LLMTranslator:
         if not self.lift:
             return None
         lifted = lift(text, vocabulary)
+        if lifted.unresolved:  # a referent the domain cannot ground: an error that names it, never a guess
+            raise unresolved_error(text, lifted.unresolved[0], vocabulary)
         if not lifted.referents or (self.k and not len(self._lifted_pool(vocabulary)[0])):
             return None
         return lifted

@@ -234,3 +234,11 @@ def test_a_vote_below_min_agreement_is_an_error_that_lists_the_readings(scripted
         TranslationError, match=r"1 of 3 votes, below min_agreement 0.6 \(readings: F red_room ×1"
     ):
         llm(url, samples=3, min_agreement=0.6).translate("go to a room", ROOMS)
+
+
+def test_a_referent_the_domain_cannot_ground_is_refused_before_the_model_is_asked(scripted):
+    url, seen = scripted([(200, completion("F at_a"))])
+    babyai = plugins.load("fluents", "babyai").vocabulary()
+    with pytest.raises(TranslationError, match=r"'the big ball' has a word .* \(the closest object: ball\)"):
+        LLMTranslator(base_url=url, k=0, samples=1).translate("pick up the big ball", babyai)
+    assert seen == []
