@@ -6,7 +6,7 @@ import argparse
 import json
 
 from rbplatform.cli.domain import add_domain_arguments, chosen_vocabulary
-from rbplatform.cli.translator_args import add_translator_arguments, translator_from
+from rbplatform.cli.plugin_options import add_translator_arguments, translator_from
 from rbplatform.errors import RbpError
 from rbplatform.translator_eval import evaluate_translator, load_dataset
 

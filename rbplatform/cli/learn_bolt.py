@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from rbplatform.cli.domain import add_domain_arguments, chosen_vocabulary
+from rbplatform.cli.plugin_options import parse_options
 from rbplatform.cli.streams import write_answer
 from rbplatform.errors import RbpError
 
@@ -102,7 +103,7 @@ def _answer(args: argparse.Namespace) -> str:
         goal_at_end=args.goal_at_end,
         both_labels=oracle is None,  # a teacher answers what the traces do not say
     )
-    options = _options(args.option)
+    options = parse_options(args.option)
     if oracle is not None:
         options["oracle"] = oracle.with_atoms(sample.atoms)
     provenance = {
@@ -138,21 +139,6 @@ def _atoms(args: argparse.Namespace, traces, domain, oracle) -> list[str] | None
         if extra is not None:
             used |= set(extra.atoms)
     return sorted(used)
-
-
-def _options(pairs: list[str]) -> dict[str, Any]:
-    import yaml
-
-    options: dict[str, Any] = {}
-    for pair in pairs:
-        key, sep, value = pair.partition("=")
-        if not sep or not key.strip().isidentifier():
-            raise RbpError(f"--option takes KEY=VALUE, not {pair!r}")
-        try:
-            options[key.strip()] = yaml.safe_load(value) if value.strip() else ""
-        except yaml.YAMLError:
-            options[key.strip()] = value
-    return options
 
 
 def _compare(dfa, target: str, domain, describe) -> dict[str, Any]:

@@ -8,8 +8,8 @@ import sys
 from typing import TextIO
 
 from rbplatform.cli.domain import add_domain_arguments, chosen_vocabulary, sole_fluents_vocabulary
+from rbplatform.cli.plugin_options import add_translator_arguments, translator_from
 from rbplatform.cli.streams import internal_error, tolerate_undecodable
-from rbplatform.cli.translator_args import add_translator_arguments, translator_from
 from rbplatform.errors import RbpError
 from rbplatform.translate import Translation, Translator
 from rbplatform.vocabulary import Vocabulary

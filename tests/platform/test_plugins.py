@@ -173,7 +173,7 @@ def test_build_names_the_options_a_factory_does_not_take() -> None:
 
 
 def test_translator_options_on_the_command_line_are_yaml_values() -> None:
-    from rbplatform.cli.translator_args import parse_options
+    from rbplatform.cli.plugin_options import parse_options
 
     assert parse_options(["k=5", "examples=[babyai, dev.jsonl]", "api_key_env=null", "model=smol"]) == {
         "k": 5,

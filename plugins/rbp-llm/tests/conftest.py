@@ -12,7 +12,9 @@ from collections.abc import Callable, Iterator
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
 import pytest
+import torch
 
+from rbp_llm.embed import INSTALL_HINT, MODEL_PACKAGE, SentenceEncoder
 from rbp_llm.serve import INSTALL, LlamaServer
 
 from .tiny_model import write
@@ -27,6 +29,15 @@ def completion(text: str, finish_reason: str = "stop") -> str:
 
 
 COMPLETION = json.loads(completion("F a"))
+
+
+@pytest.fixture(scope="module")
+def encoder() -> SentenceEncoder:
+    """The packaged all-MiniLM-L6-v2, loaded once per test module (skipped where it is not installed)."""
+    if importlib.util.find_spec(MODEL_PACKAGE) is None:
+        pytest.skip(f"the embedding model is not installed ({INSTALL_HINT})")
+    torch.set_num_threads(1)
+    return SentenceEncoder.load()
 
 
 @pytest.fixture(scope="session")

@@ -8,18 +8,10 @@ from pathlib import Path
 import pytest
 import torch
 
-from rbp_llm.embed import INSTALL_HINT, MODEL_PACKAGE, SentenceEncoder, default_model_dir
+from rbp_llm.embed import SentenceEncoder, default_model_dir
 from rbplatform.errors import RbpError
 
 REFERENCE = Path(__file__).parent / "data" / "minilm_reference.json"
-
-
-@pytest.fixture(scope="module")
-def encoder() -> SentenceEncoder:
-    if importlib.util.find_spec(MODEL_PACKAGE) is None:
-        pytest.skip(f"the embedding model is not installed ({INSTALL_HINT})")
-    torch.set_num_threads(1)
-    return SentenceEncoder.load()
 
 
 def test_matches_sentence_transformers(encoder):

@@ -1,6 +1,5 @@
 """Example pools: loading, retrieval order, self-exclusion, the embedding cache, the shipped BabyAI pool."""
 
-import importlib.util
 import json
 import re
 
@@ -8,7 +7,6 @@ import pytest
 import torch
 
 from rbp_llm import examples as ex
-from rbp_llm.embed import INSTALL_HINT, MODEL_PACKAGE, SentenceEncoder
 from rbp_llm.examples import Example, ExamplePool
 from rbplatform import plugins
 from rbplatform.errors import RbpError
@@ -57,14 +55,6 @@ def small(tmp_path):
             {"id": "b", "nl": "open the box", "ltl": "F opened_box"},
         ],
     )
-
-
-@pytest.fixture(scope="module")
-def encoder() -> SentenceEncoder:
-    if importlib.util.find_spec(MODEL_PACKAGE) is None:
-        pytest.skip(f"the embedding model is not installed ({INSTALL_HINT})")
-    torch.set_num_threads(1)
-    return SentenceEncoder.load()
 
 
 def test_load_reads_rows_ids_and_ltl_std(small):

@@ -1,4 +1,5 @@
-"""``--translator NAME`` and ``--option KEY=VALUE`` (repeatable), for ``rbp translate`` and ``rbp eval``.
+"""``--option KEY=VALUE`` (repeatable) of ``rbp translate``, ``rbp eval`` and ``rbp learn-bolt``, and
+``--translator NAME``.
 
 A value is read as YAML, as Hydra reads overrides: ``--option k=5 --option examples=[babyai,dev.jsonl]``.
 """
@@ -37,7 +38,7 @@ def parse_options(pairs: list[str]) -> dict[str, Any]:
     for pair in pairs:
         key, sep, value = pair.partition("=")
         if not sep or not key.strip().isidentifier():
-            raise RbpError(f"--option takes KEY=VALUE (KEY a Python name), not {pair!r}")
+            raise RbpError(f"--option takes KEY=VALUE, not {pair!r}")
         try:
             options[key.strip()] = yaml.safe_load(value) if value.strip() else ""
         except yaml.YAMLError as exc:
