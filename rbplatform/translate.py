@@ -16,6 +16,25 @@ if TYPE_CHECKING:
     from rbplatform.vocabulary import Vocabulary
 
 
+MAX_MERGE_ATOMS = 12  # above this, readings are kept apart rather than compared (too costly to decide)
+
+
+def same_meaning(a: Formula | str, b: Formula | str) -> bool:
+    """Whether two readings' formulas accept the same non-empty finite traces, so that they merge into one
+    reading; False (keep both) over :data:`MAX_MERGE_ATOMS` atoms or past the compiler's bounds."""
+    from rbplatform.logic import equivalent, parse
+
+    a, b = (parse(f) if isinstance(f, str) else f for f in (a, b))
+    if a is b:
+        return True
+    if len(a.atoms | b.atoms) > MAX_MERGE_ATOMS:
+        return False
+    try:
+        return equivalent(a, b)
+    except RbpError:  # e.g. over the compiler's state budget
+        return False
+
+
 class TranslationError(RbpError):
     """A sentence the translator could not handle, pointing at the word or span that failed."""
 

@@ -4,26 +4,12 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from rbplatform.errors import RbpError
+from rbplatform.translate import same_meaning
 
 if TYPE_CHECKING:
     from rbplatform.logic import Formula
 
-MAX_MERGE_ATOMS = 12  # above this, readings are kept apart rather than compared (too costly to decide)
-
-
-def equivalent(a: Formula | str, b: Formula | str) -> bool:
-    """Whether ``a`` and ``b`` accept the same non-empty finite traces; False when too large to say."""
-    from rbplatform.logic import equivalent as same_language
-    from rbplatform.logic import parse
-
-    a, b = (parse(f) if isinstance(f, str) else f for f in (a, b))
-    if len(a.atoms | b.atoms) > MAX_MERGE_ATOMS:
-        return False
-    try:
-        return same_language(a, b)
-    except RbpError:  # e.g. over the compiler's state budget: keep both readings
-        return False
+equivalent = same_meaning  # the translator interface's merge test (rbplatform/translate.py)
 
 
 def merge(scored: list[tuple[Formula, float]]) -> list[tuple[Formula, float, list[Formula]]]:

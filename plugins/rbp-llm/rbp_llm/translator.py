@@ -24,7 +24,7 @@ from typing import Any
 from rbplatform.errors import RbpError
 from rbplatform.logic import Formula, parse
 from rbplatform.referents import Lifted, lift, lift_formula, lower, placeholder_vocabulary, unresolved_error
-from rbplatform.translate import Reading, Translation, TranslationError
+from rbplatform.translate import Reading, Translation, TranslationError, same_meaning
 from rbplatform.vocabulary import Vocabulary
 
 from . import prompts
@@ -70,22 +70,12 @@ def sha256(messages: Sequence[Message]) -> str:
     return hashlib.sha256(json.dumps(list(messages), sort_keys=True).encode()).hexdigest()
 
 
-def same_language(a: Formula, b: Formula) -> bool:
-    """Whether ``a`` and ``b`` have one language; False when the compiler cannot say within its bounds."""
-    from rbplatform.logic import equivalent
-
-    try:
-        return a == b or equivalent(a, b)
-    except RbpError:
-        return False
-
-
 def vote(formulas: Sequence[Formula]) -> list[tuple[Formula, int]]:
     """``formulas`` grouped by language, each class with its size, largest first, earliest first on ties."""
     classes: list[list[Any]] = []
     for f in formulas:
         for c in classes:
-            if same_language(c[0], f):
+            if same_meaning(c[0], f):
                 c[1] += 1
                 break
         else:
@@ -335,7 +325,7 @@ class LLMTranslator:
     def _derivation(
         self, formula: Formula, votes: int, valid: list[_Sample], examples, lifted: Lifted | None
     ) -> tuple[str, ...]:
-        first = next(r for r in valid if same_language(r.formula, formula))
+        first = next(r for r in valid if same_meaning(r.formula, formula))
         lines = [f"votes: {votes} of {self.samples} samples ({self.client.model})"]
         if examples:
             lines.append(
