@@ -97,7 +97,7 @@ def read_traces(path: str | Path) -> list[LabelledTrace]:
 
 
 def _parse_line(line: str, where: str) -> LabelledTrace:
-    from rbplatform.logic.syntax import ATOM_RE, KEYWORDS
+    from rbplatform.logic.syntax import is_atom_name
 
     try:
         data = json.loads(line)
@@ -121,7 +121,7 @@ def _parse_line(line: str, where: str) -> LabelledTrace:
         if not isinstance(step, list):
             raise TraceFileError(f"{where}: step {i} must be a list of the atoms true, not {step!r}")
         for atom in step:
-            if not isinstance(atom, str) or not ATOM_RE.fullmatch(atom) or atom in KEYWORDS:
+            if not is_atom_name(atom):
                 raise TraceFileError(f"{where}: step {i}: {atom!r} is not an atom name ([a-z][a-z0-9_]*)")
         out.append(frozenset(step))
     return LabelledTrace(tuple(out), label, where)

@@ -24,8 +24,12 @@ from itertools import permutations
 from pathlib import Path
 
 from rbplatform.errors import RbpError
+from rbplatform.logic.descriptors import Descriptor
+from rbplatform.logic.descriptors import read as read_descriptor_atom
 
 ATOM_RE = re.compile(r"[a-z][a-z0-9_]*")
+SPATIAL = "spatial"
+"""The predicate of a spatial atom (``agent::isbetween(door,door)``): its subject stands where it says."""
 
 
 class UnknownAtomError(RbpError):
@@ -108,24 +112,61 @@ class Vocabulary:
 
 
 @dataclass(frozen=True)
+class Relation:
+    """A spatial comparator and its referents, narrowing an object description (``::isleftof(red_door)``)."""
+
+    comparator: str
+    referents: tuple[ObjectDescription, ...]
+
+    @property
+    def token(self) -> str:
+        return f"::{self.comparator}({','.join(r.token for r in self.referents)})"
+
+
+@dataclass(frozen=True)
 class ObjectDescription:
-    """``[<color>_]<type>[_<loc>]``, as in BabyAI's ObjDesc."""
+    """``[<color>_]<type>[_<loc>]``, as in BabyAI's ObjDesc, narrowed by spatial relations (``where``).
+
+    ``ObjectDescription("key", where=(Relation("isleftof", (ObjectDescription("door", "red"),)),))`` is
+    ``key::isleftof(red_door)``, "the key to the left of the red door" (:mod:`rbplatform.logic.descriptors`).
+    """
 
     type: str
     color: str | None = None
     loc: str | None = None
+    where: tuple[Relation, ...] = ()
 
     @property
     def token(self) -> str:
-        return "_".join(p for p in (self.color, self.type, self.loc) if p)
+        base = "_".join(p for p in (self.color, self.type, self.loc) if p)
+        return base + "".join(r.token for r in self.where)
+
+    @property
+    def plain(self) -> ObjectDescription:
+        """The description without its relations."""
+        return ObjectDescription(self.type, self.color, self.loc) if self.where else self
 
     def __str__(self) -> str:
         return self.token
 
     def english(self, locations: Mapping[str, str] | None = None) -> str:
-        """``the red ball on the left`` (``locations`` phrases each location word)."""
+        """``the red ball on the left`` (``locations`` phrases each location word), ``the key to the left of
+        the red door``."""
         where = (locations or {}).get(self.loc, self.loc) if self.loc else None
-        return " ".join(p for p in ("the", self.color, self.type, where) if p)
+        base = " ".join(p for p in ("the", self.color, self.type, where) if p)
+        relations = [_relation_english(r, locations) for r in self.where]
+        return " ".join([base, " and ".join(relations)]) if relations else base
+
+
+def _relation_english(relation: Relation, locations: Mapping[str, str] | None) -> str:
+    """``between the two doors`` (one description twice), ``to the left of the red door``."""
+    from rbplatform.spatial import ENGLISH
+
+    first, *rest = relation.referents
+    if relation.comparator == "isbetween" and rest == [first] and not first.where and not first.loc:
+        plural = first.type + ("es" if first.type.endswith(("s", "x")) else "s")
+        return " ".join(p for p in ("between the two", first.color, plural) if p)
+    return ENGLISH[relation.comparator].format(*(x.english(locations) for x in relation.referents))
 
 
 @dataclass(frozen=True)
@@ -157,9 +198,18 @@ class ObjectVocabulary(Vocabulary):
     phrases: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     predicate_english: Mapping[str, str] = field(default_factory=dict)
     location_english: Mapping[str, str] = field(default_factory=dict)
+    comparators: tuple[str, ...] = ()  # the spatial comparators the domain grounds (descriptor atoms)
+    agent: str | None = None  # the word naming the agent in descriptors (``agent::isnextto(door)``)
 
     def atom(self, predicate: str, *objects: ObjectDescription) -> str:
-        """The proposition of ``predicate`` applied to ``objects``."""
+        """The proposition of ``predicate`` applied to ``objects``: ``at_red_ball``; a description with
+        relations makes a skill atom (``at[key::isnextto(box)]``), :data:`SPATIAL` a spatial atom."""
+        if predicate == SPATIAL:
+            return objects[0].token
+        if any(o.where for o in objects):
+            if predicate not in self.templates:
+                self.atom(predicate)  # the unknown-predicate error
+            return f"{predicate}[{','.join(o.token for o in objects)}]"
         try:
             template = self.templates[predicate]
         except KeyError:
@@ -178,12 +228,55 @@ class ObjectVocabulary(Vocabulary):
         return None
 
     def parse(self, atom: str) -> tuple[str, tuple[ObjectDescription, ...]] | None:
-        """``atom`` as (predicate, object descriptions) by the first template that reads it, else None."""
+        """``atom`` as (predicate, object descriptions) by the first template that reads it, else None.
+
+        A descriptor atom (``at[key::isleftof(red_door)]``, ``agent::isbetween(door,door)``) reads as its
+        skill, or :data:`SPATIAL`, applied to descriptions with relations, in a domain with ``comparators``.
+        """
+        if "[" in atom or "::" in atom:
+            return self._parse_descriptor_atom(atom)
         for predicate, template in self.templates.items():
             objects = _fill(template, atom, self.parse_description)
             if objects is not None:
                 return predicate, objects
         return None
+
+    def _parse_descriptor_atom(self, atom: str) -> tuple[str, tuple[ObjectDescription, ...]] | None:
+        from rbplatform.logic.parser import FormulaSyntaxError
+
+        if not self.comparators:
+            return None
+        try:
+            parsed = read_descriptor_atom(atom)
+        except FormulaSyntaxError:
+            return None
+        if parsed is None:
+            return None
+        if parsed.skill is None:
+            subject = self.read_descriptor(parsed.args[0], agent=True)
+            return None if subject is None else (SPATIAL, (subject,))
+        template = self.templates.get(parsed.skill)
+        if template is None or len(_SLOT.findall(template)) != len(parsed.args):
+            return None
+        objects = tuple(self.read_descriptor(d) for d in parsed.args)
+        return None if None in objects else (parsed.skill, objects)
+
+    def read_descriptor(self, descriptor: Descriptor, agent: bool = False) -> ObjectDescription | None:
+        """The description a descriptor names in this domain, or None (an unknown word or comparator;
+        the agent's word only where ``agent``: a spatial atom's subject, or a referent)."""
+        if descriptor.head == self.agent and agent:
+            base: ObjectDescription | None = ObjectDescription(descriptor.head)
+        else:
+            base = self.parse_description(descriptor.head)
+        if base is None:
+            return None
+        relations = []
+        for c in descriptor.constraints:
+            referents = tuple(self.read_descriptor(r, agent=True) for r in c.args)
+            if c.comparator not in self.comparators or None in referents:
+                return None
+            relations.append(Relation(c.comparator, referents))
+        return ObjectDescription(base.type, base.color, base.loc, tuple(relations))
 
     def __contains__(self, atom: object) -> bool:
         if not isinstance(atom, str):
@@ -193,6 +286,11 @@ class ObjectVocabulary(Vocabulary):
     def describe(self, atom: str) -> str:
         """``at_red_ball`` -> "be at the red ball", through ``predicate_english``."""
         parsed = None if atom in self.english else self.parse(atom)
+        if parsed is not None and parsed[0] == SPATIAL:
+            (subject,) = parsed[1]
+            if subject.type == self.agent:
+                return "be " + subject.english(self.location_english).removeprefix(f"the {self.agent} ")
+            return "have " + subject.english(self.location_english)
         if parsed is None or parsed[0] not in self.predicate_english:
             return super().describe(atom)
         predicate, objects = parsed

@@ -545,12 +545,12 @@ def _is_int(value: Any) -> bool:
 
 
 def _dict_atoms(atoms: Any) -> tuple[str, ...]:
-    from .syntax import ATOM_RE, KEYWORDS
+    from .syntax import is_atom_name
 
     if not isinstance(atoms, list):
         raise DFAFormatError(f"atoms must be a list of atom names, not {_kind(atoms)}")
     for a in atoms:
-        if not isinstance(a, str) or not ATOM_RE.fullmatch(a) or a in KEYWORDS:
+        if not is_atom_name(a):
             raise DFAFormatError(f"atoms: {a!r} is not an atom name ([a-z][a-z0-9_]*, not a keyword)")
     if len(set(atoms)) != len(atoms):
         raise DFAFormatError(f"atoms repeat: {atoms}")

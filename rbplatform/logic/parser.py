@@ -16,6 +16,7 @@ from lark import Lark, Transformer, v_args
 from rbplatform.errors import RbpError
 
 from . import syntax as s
+from .descriptors import COMPARATORS, Constraint, Descriptor, DescriptorAtom
 
 _TOKEN_NAMES = {
     "NAME": "an atom",
@@ -32,6 +33,7 @@ _TOKEN_NAMES = {
     "SEMICOLON": "';'",
     "STAR": "'*'",
     "QMARK": "'?'",
+    "COMMA": "','",
     "$END": "the end of the formula",
 }
 
@@ -57,7 +59,14 @@ def _parser() -> Lark:
     was_enabled = gc.isenabled()
     gc.disable()  # loading the tables allocates many small objects; full collections would dominate
     try:
-        return Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=False, cache=True)
+        return Lark(
+            grammar,
+            parser="lalr",
+            start=["start", "atom_text"],
+            propagate_positions=True,
+            maybe_placeholders=False,
+            cache=True,
+        )
     finally:
         if was_enabled:
             gc.enable()
@@ -104,9 +113,36 @@ def parse(text: str) -> s.Formula:
     flat = _flat(text)
     if not flat.strip():
         raise FormulaSyntaxError(flat, 1, "empty formula; expected a formula")
+    tree = _lark_parse(flat, "start")
+    if len(flat) > MAX_DEPTH:  # every level takes at least one character
+        _check_depth(tree, flat)
+    result = _as_formula(_transform(tree, flat))
+    if isinstance(result, _Re):
+        raise FormulaSyntaxError(
+            flat, result.column, f"a regular expression ({result.what}) outside <...> or [...]", result.width
+        )
+    return result
+
+
+def parse_descriptor_atom(text: str) -> DescriptorAtom:
+    """One skill or spatial atom (``at[key::isleftof(red_door)]``), :mod:`rbplatform.logic.descriptors`."""
+    flat = _flat(text)
+    return _transform(_lark_parse(flat, "atom_text"), flat)
+
+
+def _transform(tree: lark.Tree, flat: str):
+    try:
+        return _ToAst(flat).transform(tree)
+    except lark.exceptions.VisitError as exc:
+        if isinstance(exc.orig_exc, FormulaSyntaxError):
+            raise exc.orig_exc from None
+        raise
+
+
+def _lark_parse(flat: str, start: str) -> lark.Tree:
     parser = _parser()
     try:
-        tree = parser.parse(flat)
+        return parser.parse(flat, start=start)
     except lark.exceptions.UnexpectedCharacters as exc:
         raise FormulaSyntaxError(
             flat,
@@ -131,19 +167,6 @@ def parse(text: str) -> s.Formula:
         raise FormulaSyntaxError(
             flat, col, f"unexpected end of formula; expected {_expected(set(exc.expected), parser)}"
         ) from None
-    if len(flat) > MAX_DEPTH:  # every level takes at least one character
-        _check_depth(tree, flat)
-    try:
-        result = _ToAst(flat).transform(tree)
-    except lark.exceptions.VisitError as exc:
-        if isinstance(exc.orig_exc, FormulaSyntaxError):
-            raise exc.orig_exc from None
-        raise
-    if isinstance(result, _Re):
-        raise FormulaSyntaxError(
-            flat, result.column, f"a regular expression ({result.what}) outside <...> or [...]", result.width
-        )
-    return result
 
 
 def _check_depth(tree: lark.Tree, text: str) -> None:
@@ -156,6 +179,11 @@ def _check_depth(tree: lark.Tree, text: str) -> None:
                 text, _col(node.meta), f"formula nested too deeply: more than {MAX_DEPTH} levels of operators"
             )
         stack.extend((child, depth + 1) for child in reversed(node.children) if isinstance(child, lark.Tree))
+
+
+def _as_formula(x):
+    """A descriptor atom where a formula is expected becomes the atom of its canonical name."""
+    return s.Formula(s.ATOM, (), str(x)) if isinstance(x, DescriptorAtom) else x
 
 
 class _Re:
@@ -186,6 +214,7 @@ class _ToAst(Transformer):
 
     # -- helpers
     def _formula(self, meta, x) -> s.Formula:
+        x = _as_formula(x)
         if isinstance(x, _Re):
             raise FormulaSyntaxError(
                 self.text, x.column, f"a regular expression ({x.what}) where a formula is expected", x.width
@@ -193,6 +222,7 @@ class _ToAst(Transformer):
         return x
 
     def _regex(self, meta, x) -> s.Regex:
+        x = _as_formula(x)
         if isinstance(x, _Re):
             return x.regex
         if not x.is_propositional:
@@ -220,6 +250,50 @@ class _ToAst(Transformer):
                 self.text, _col(meta), "'end' is not supported; use 'last' for the final position", 3
             )
         return s.atom(word)
+
+    # -- composable referent descriptors (descriptors.py); the atom's name is its canonical text
+    def _head(self, token) -> str:
+        word = str(token)
+        if word in s.KEYWORDS:
+            raise FormulaSyntaxError(
+                self.text, token.column, f"{word!r} is a keyword, not a referent", len(word)
+            )
+        return word
+
+    def descriptor(self, meta, children):
+        return Descriptor(self._head(children[0]), tuple(children[1:]))
+
+    def constraint(self, meta, children):
+        token, args = children[0], tuple(children[1:])
+        name = str(token)
+        arity = COMPARATORS.get(name)
+        if arity is None:
+            known = ", ".join(COMPARATORS)
+            raise FormulaSyntaxError(
+                self.text,
+                token.column,
+                f"unknown comparator {name!r}; the comparators are {known}",
+                len(name),
+            )
+        if len(args) != arity:
+            referents = "referent" if arity == 1 else "referents"
+            raise FormulaSyntaxError(
+                self.text,
+                token.column,
+                f"{name} takes {arity} {referents} after its subject, not {len(args)}",
+                len(name),
+            )
+        return Constraint(name, args)
+
+    def skill_atom(self, meta, children):
+        return DescriptorAtom(self._head(children[0]), tuple(children[1:]))
+
+    def spatial_atom(self, meta, children):
+        head, constraints = children[0], tuple(children[1:])
+        return DescriptorAtom(None, (Descriptor(self._head(head), constraints),))
+
+    def atom_text(self, meta, children):
+        return children[0]
 
     # -- boolean and temporal operators
     def _binary(op):
@@ -278,4 +352,4 @@ class _ToAst(Transformer):
                 f"a test '?' applies to a formula, not to a regular expression ({x.what})",
                 x.width,
             )
-        return self._re(meta, s.test(x), "'?'")
+        return self._re(meta, s.test(_as_formula(x)), "'?'")

@@ -163,10 +163,25 @@ def _atoms(f: Formula | Regex) -> set[str]:
 # ---------------------------------------------------------------------------------------------- builders
 
 
+def is_atom_name(name: object) -> bool:
+    """``[a-z][a-z0-9_]*`` but not a keyword, or a descriptor atom in canonical form
+    (``at[key::isnextto(box)]``, :mod:`rbplatform.logic.descriptors`)."""
+    if not isinstance(name, str):
+        return False
+    if ATOM_RE.fullmatch(name):
+        return name not in KEYWORDS
+    from .descriptors import is_canonical, might_be_descriptor_atom
+
+    return might_be_descriptor_atom(name) and is_canonical(name)
+
+
 def atom(name: str) -> Formula:
-    """The atomic proposition ``name`` (``[a-z][a-z0-9_]*``, not a keyword)."""
-    if not ATOM_RE.fullmatch(name) or name in KEYWORDS:
-        raise ValueError(f"{name!r} is not an atom name ([a-z][a-z0-9_]*, not {', '.join(sorted(KEYWORDS))})")
+    """The atomic proposition ``name`` (:func:`is_atom_name`)."""
+    if not is_atom_name(name):
+        raise ValueError(
+            f"{name!r} is not an atom name ([a-z][a-z0-9_]*, not {', '.join(sorted(KEYWORDS))}; "
+            "or a descriptor atom such as at[key::isleftof(red_door)])"
+        )
     return Formula(ATOM, (), name)
 
 

@@ -25,23 +25,24 @@ array([False, False])
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from rbp_babyai.spatial import AGENT, DIR_TO_VEC, Frame, SpatialFluent, narrow
 from rbp_babyai.vocabulary import VOCABULARY, parse_atom
-from rbplatform.vocabulary import ObjectDescription, ObjectVocabulary
+from rbplatform.spatial import DEFAULT_THRESHOLDS
+from rbplatform.spatial import thresholds as _thresholds
+from rbplatform.vocabulary import SPATIAL, ObjectDescription, ObjectVocabulary
 
 # minigrid.core.actions.Actions
 PICKUP, DROP, TOGGLE = 3, 4, 5
-# minigrid.core.constants.DIR_TO_VEC
-DIR_TO_VEC = ((1, 0), (0, 1), (-1, 0), (0, -1))
 # the types the Baby Language describes; "object" is any of them
 OBJ_TYPES = frozenset({"ball", "box", "key", "door"})
 
-AT, CARRYING, OPEN, NEXT_TO, PICKED_UP, OPENED, PUT_NEXT_TO = range(7)
+AT, CARRYING, OPEN, NEXT_TO, PICKED_UP, OPENED, PUT_NEXT_TO, WHERE = range(8)
 _KIND = {
     "at": AT,
     "carrying": CARRYING,
@@ -50,18 +51,22 @@ _KIND = {
     "picked_up": PICKED_UP,
     "opened": OPENED,
     "put_next_to": PUT_NEXT_TO,
+    SPATIAL: WHERE,
 }
 
 
-def matching_objects(env: Any, desc: ObjectDescription) -> list[tuple[Any, tuple[int, int]]]:
+def matching_objects(
+    env: Any, desc: ObjectDescription, limits: Mapping[str, float] = DEFAULT_THRESHOLDS
+) -> list[tuple[Any, tuple[int, int]]]:
     """The objects matching ``desc`` now, with their cells, as BabyAI's ``ObjDesc.find_matching_objs``.
 
     Call it at reset: a location (``left``, ``right``, ``front``, ``behind``) is relative to the agent's
-    current pose and only covers objects in the agent's current room. An object the agent carries at reset
-    counts at the cell it was generated in (the verifier resolves descriptions before a PutNext…Carrying
-    level hands the object to the agent).
+    current pose and only covers objects in the agent's current room; relations (``key::isleftof(door)``)
+    are decided in the frame of the agent's current pose (:mod:`rbp_babyai.spatial`). An object the agent
+    carries at reset counts at the cell it was generated in (the verifier resolves descriptions before a
+    PutNext…Carrying level hands the object to the agent).
     """
-    return _match_all(env.unwrapped, [desc])[0]
+    return _match_all(env.unwrapped, [desc], limits)[0]
 
 
 def _candidates(u: Any) -> list[tuple[Any, int, int]]:
@@ -78,14 +83,25 @@ def _candidates(u: Any) -> list[tuple[Any, int, int]]:
     return items
 
 
-def _match_all(u: Any, descs: Sequence[ObjectDescription]) -> list[list[tuple[Any, tuple[int, int]]]]:
+def _match_all(
+    u: Any, descs: Sequence[ObjectDescription], limits: Mapping[str, float] = DEFAULT_THRESHOLDS
+) -> list[list[tuple[Any, tuple[int, int]]]]:
+    plain = _plain_matcher(u)
+    frame = Frame.of(u)
+    return [narrow(desc, plain, frame, limits) if desc.where else plain(desc) for desc in descs]
+
+
+def _plain_matcher(u: Any):
+    """``ObjDesc.find_matching_objs`` for descriptions without relations (``agent``: the agent's cell)."""
     items = _candidates(u)
     ax, ay = int(u.agent_pos[0]), int(u.agent_pos[1])
     room = u.room_from_pos(ax, ay) if hasattr(u, "room_from_pos") else None
     d1x, d1y = DIR_TO_VEC[u.agent_dir]
     d2x, d2y = -d1y, d1x
-    out = []
-    for desc in descs:
+
+    def plain(desc: ObjectDescription) -> list[tuple[Any, tuple[int, int]]]:
+        if desc.type == AGENT:
+            return [(AGENT, (ax, ay))]
         found = []
         for obj, i, j in items:
             if desc.type != "object" and obj.type != desc.type:
@@ -101,8 +117,9 @@ def _match_all(u: Any, descs: Sequence[ObjectDescription]) -> list[list[tuple[An
                 if not ok[desc.loc]:
                     continue
             found.append((obj, (i, j)))
-        out.append(found)
-    return out
+        return found
+
+    return plain
 
 
 def _on_grid(u: Any, obj: Any) -> tuple[int, int] | None:
@@ -125,38 +142,64 @@ def _adjacent(pos: tuple[int, int], cells: frozenset | set) -> bool:
 @dataclass(frozen=True)
 class LevelHolds:
     """Whether a level just reset holds an object matching each description, on the grid or in the agent's
-    hands (type and colour; a location is not checked: it is relative to where the agent stands)."""
+    hands (type and colour; a location is not checked: it is relative to where the agent stands; a
+    description with relations is resolved in full, :func:`matching_objects`)."""
 
     objects: tuple[ObjectDescription, ...]
+    limits: Mapping[str, float] | None = None  # the comparators' thresholds; None: the defaults
 
     def __call__(self, env: Any) -> bool:
         u = env.unwrapped
         here = [o for o in u.grid.grid if o is not None and o.type in OBJ_TYPES]
         if u.carrying is not None:
             here.append(u.carrying)
+        related = [d for d in self.objects if d.where]
         return all(
             any(
                 (d.type == "object" or o.type == d.type) and (d.color is None or o.color == d.color)
                 for o in here
             )
             for d in self.objects
-        )
+            if not d.where
+        ) and all(_match_all(u, related, self.limits or DEFAULT_THRESHOLDS))
+
+
+def needed_objects(atoms: Sequence[str]) -> list[ObjectDescription]:
+    """The descriptions that must match some object at reset for a bolt over ``atoms`` to be possible: each
+    skill's arguments; a spatial atom's subject (without its relations, which are decided as it moves)
+    and its referents (the agent always exists)."""
+    out: list[ObjectDescription] = []
+    for atom in atoms:
+        parsed = parse_atom(atom)
+        if parsed.predicate != SPATIAL:
+            out.extend(parsed.objects)
+            continue
+        (subject,) = parsed.objects
+        out.extend(d for d in (subject.plain, *(r for rel in subject.where for r in rel.referents)))
+    return [d for d in dict.fromkeys(out) if d.type != AGENT]
 
 
 class BabyAIFluents:
     """Fluent extractor for BabyAI and MiniGrid levels; the class is the ``rbplatform.fluents`` factory.
 
     ``BabyAIFluents(atoms)`` grounds exactly ``atoms`` (an unknown atom raises ``UnknownAtomError`` naming
-    the nearest valid ones); one instance serves one sub-environment.
+    the nearest valid ones); one instance serves one sub-environment. ``thresholds`` overrides the spatial
+    comparators' (:data:`rbplatform.spatial.DEFAULT_THRESHOLDS`, in cells).
     """
 
-    def __init__(self, atoms: Sequence[str]):
+    def __init__(self, atoms: Sequence[str], thresholds: Mapping[str, float] | None = None):
         self.atoms: tuple[str, ...] = tuple(atoms)
+        self.limits = _thresholds(thresholds)
         parsed = [parse_atom(a) for a in self.atoms]
         self._descs: list[ObjectDescription] = []
         index: dict[ObjectDescription, int] = {}
         program = []
-        for atom in parsed:
+        self._spatial_descs: dict[int, ObjectDescription] = {}
+        for n, atom in enumerate(parsed):
+            if atom.predicate == SPATIAL:  # compared as things move, not resolved once at reset
+                self._spatial_descs[n] = atom.objects[0]
+                program.append((WHERE, -1, -1))
+                continue
             slots = []
             for desc in atom.objects:
                 if desc not in index:
@@ -168,6 +211,7 @@ class BabyAIFluents:
         kinds = {k for k, _, _ in program}
         self._needs_front = bool(kinds & {OPEN, OPENED})
         self._needs_current = bool(kinds & {NEXT_TO})
+        self._spatial: dict[int, SpatialFluent] = {}
         self._u: Any = None
 
     @classmethod
@@ -182,8 +226,22 @@ class BabyAIFluents:
         >>> [d.token for d in BabyAIFluents.can_satisfy(["at_box", "opened_box", "at_red_ball"]).objects]
         ['box', 'red_ball']
         """
-        objects = list(dict.fromkeys(d for a in atoms for d in parse_atom(a).objects))
+        objects = needed_objects(atoms)
         return LevelHolds(tuple(objects)) if objects else None
+
+    def unresolved(self) -> list[str]:
+        """After :meth:`reset`: the descriptions with relations that match no object in this level, and
+        the referents of spatial atoms that do not."""
+        missing = [d.token for d, objs in zip(self._descs, self._objs, strict=True) if d.where and not objs]
+        for n, fluent in self._spatial.items():
+            rels = self._spatial_descs[n].where
+            missing += [
+                r.token
+                for rel, (_, groups) in zip(rels, fluent.relations, strict=True)
+                for r, g in zip(rel.referents, groups, strict=True)
+                if not g
+            ]
+        return list(dict.fromkeys(missing))
 
     def __repr__(self) -> str:
         return f"BabyAIFluents({list(self.atoms)!r})"
@@ -191,7 +249,12 @@ class BabyAIFluents:
     # -- episode state -------------------------------------------------------------------------------
     def reset(self, env: Any) -> np.ndarray:
         u = self._u = env.unwrapped
-        matches = _match_all(u, self._descs)
+        matches = _match_all(u, self._descs, self.limits)
+        if self._spatial_descs:
+            plain, frame = _plain_matcher(u), Frame.of(u)
+            self._spatial = {
+                n: SpatialFluent(desc, plain, frame, self.limits) for n, desc in self._spatial_descs.items()
+            }
         self._objs = [tuple(o for o, _ in m) for m in matches]
         self._ids = [frozenset(id(o) for o, _ in m) for m in matches]
         self._doors = [tuple(o for o, _ in m if o.type == "door") for m in matches]
@@ -231,6 +294,13 @@ class BabyAIFluents:
             return grid.grid[y * grid.width + x]
         return None
 
+    def _where(self, obj: Any) -> tuple[int, int] | None:
+        """Where ``obj`` (or the agent) is now: its cell, the agent's if carried, None if it vanished."""
+        u = self._u
+        if obj is AGENT or obj is u.carrying:
+            return (int(u.agent_pos[0]), int(u.agent_pos[1]))
+        return _on_grid(u, obj)
+
     def _refresh(self, u: Any) -> None:
         """BabyAI's ``update_objs_poss``: after a drop, re-read where the matching objects are."""
         self._poss = [frozenset(p for o in objs if (p := _on_grid(u, o)) is not None) for objs in self._objs]
@@ -264,6 +334,8 @@ class BabyAIFluents:
             elif kind == NEXT_TO:
                 fixed = set(self._current(u, b))
                 out[n] = bool(fixed) and any(_adjacent(p, fixed) for p in self._current(u, a))
+            elif kind == WHERE:
+                out[n] = self._spatial[n](self._where)
             elif kind == PUT_NEXT_TO and dropped is not None and id(dropped) in ids[a]:
                 pos = _on_grid(u, dropped)
                 # the verifier's positions of the fixed objects were refreshed by this very drop

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cache
 
+from rbplatform.logic.descriptors import COMPARATORS
 from rbplatform.vocabulary import ObjectDescription, ObjectVocabulary, UnknownAtomError
 
 COLORS = ("red", "green", "blue", "purple", "yellow", "grey")
@@ -58,6 +59,8 @@ VOCABULARY = ObjectVocabulary(
     phrases=PHRASES,
     predicate_english=PREDICATE_ENGLISH,
     location_english=LOCATION_ENGLISH,
+    comparators=tuple(COMPARATORS),
+    agent="agent",
 )
 
 
