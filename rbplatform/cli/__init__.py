@@ -20,6 +20,7 @@ COMMANDS: dict[str, str] = {
     "translate": "rbplatform.cli.translate",
     "eval": "rbplatform.cli.eval",
     "learn-bolt": "rbplatform.cli.learn_bolt",
+    "plan": "rbplatform.cli.plan",
 }
 
 

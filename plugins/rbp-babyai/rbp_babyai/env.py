@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import difflib
 import itertools
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from functools import partial
 from typing import Any
 
@@ -270,3 +270,16 @@ def make(
     if seed is not None:
         env.set_seed(seed)
     return env
+
+
+def planning_episode(env_id: str, *, seed: int, atoms: Sequence[str] = (), **options: Any) -> Any:
+    """``make``'s ``planning_episode`` hook (``rbp plan``, :mod:`rbplatform.planning`): level ``env_id``
+    reset with ``seed``, with fluents over ``atoms`` and its mission's atoms
+    (:class:`~rbp_babyai.planner.BabyAIEpisode`)."""
+    from rbp_babyai.planner import BabyAIEpisode
+
+    return BabyAIEpisode(env_id, seed=seed, atoms=atoms, **options)
+
+
+planning_episode.fluents = "babyai"  # the rbplatform.fluents plugin whose atoms the episodes ground
+make.planning_episode = planning_episode

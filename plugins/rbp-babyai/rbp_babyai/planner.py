@@ -1,16 +1,21 @@
-"""A BabyAI level as a world model for :func:`rbplatform.planning.plan`; plans executed on real levels.
+"""A BabyAI level as a world model for :mod:`rbplatform.planning`; its episodes for ``rbp plan``.
 
 :class:`LevelModel` simulates a minigrid level with full state (not the agent's 7×7 view): it applies an
 action as minigrid's step would (:mod:`rbp_babyai.lookahead`), reads the BabyAI fluents of any atoms after it
 (:class:`~rbp_babyai.fluents.BabyAIFluents`), and saves and restores the level — agent pose, carried object,
-every object's cell and door state, the grid's cells, the extractor's memory — so that a breadth-first search
-can branch. The ``done`` action (a no-op) is not offered.
+every object's cell and door state, the grid's cells, the extractor's memory — so that a search can branch.
+The ``done`` action (a no-op) is not offered. Its ``estimate`` guides the best-first strategies: per atom, a
+lower bound on the actions until it holds, from grid distances that ignore everything but walls.
 
-``python -m rbp_babyai.planner`` plans a bolt (a formula, or English with ``--translator``) on many seeded
-levels, together with the level's own mission when ``--with-mission`` (the mission ends the episode, so the
-bolt must hold when it succeeds), executes each plan on a fresh copy of the level through gymnasium's
-``step``, and reports how many levels allow it within the episode's step limit, how many executed plans
-really satisfied the bolt (and the mission), plan lengths and planning times:
+:class:`BabyAIEpisode` is the env plugin's ``planning_episode`` hook (``rbp_babyai.env.make`` has it): a
+level reset with a seed, stepped through gymnasium's own ``step``, its mission as a formula
+(:func:`~rbp_babyai.semantics.instr_to_formula`), and a world model kept at its current state.
+
+``python -m rbp_babyai.planner`` plans a bolt (a formula) on many seeded levels, together with the level's own
+mission when ``--with-mission`` (the mission ends the episode, so the bolt must hold when it succeeds),
+executes each plan on the level through gymnasium's ``step``, and reports how many levels allow it within the
+episode's step limit, how many executed plans really satisfied the bolt (and the mission), plan lengths and
+planning times (``rbp plan`` does the same for any env plugin with the hook):
 
     python -m rbp_babyai.planner --level BabyAI-GoToRedBall-v0 --formula "F(at_box & X opened_box)" \\
         --seeds 200 --with-mission
@@ -22,40 +27,56 @@ import argparse
 import contextlib
 import io
 import json
+import math
 import statistics
 import sys
-import time
+from collections import deque
 from collections.abc import Hashable, Sequence
 from typing import Any
 
 import numpy as np
 
 from rbp_babyai.env import _make_one
-from rbp_babyai.fluents import BabyAIFluents
+from rbp_babyai.fluents import DIR_TO_VEC, BabyAIFluents, matching_objects
 from rbp_babyai.lookahead import _Level
 from rbp_babyai.semantics import instr_to_formula
+from rbp_babyai.vocabulary import parse_atom
 from rbplatform.errors import RbpError
 from rbplatform.logic import compile_dfa
-from rbplatform.planning import search
+from rbplatform.planning import STRATEGIES, Outcome, follow
 
 N_ACTIONS = 6  # left, right, forward, pickup, drop, toggle (done changes nothing)
+FAR = 1 << 30  # the distance to a cell that cannot be reached
+NEVER = math.inf  # the estimate of an atom that can never hold again (no matching object left)
+MOVABLE = frozenset({"key", "ball", "box"})
 
 
 class LevelModel:
-    """A minigrid level (``env.unwrapped``) with BabyAI fluents over ``atoms``, as a planner's world model."""
+    """A minigrid level (``env.unwrapped``) with BabyAI fluents over ``atoms``, as a planner's world model.
+
+    ``extractor`` (default: a new one, reset on the level) and ``targets`` (per atom, the objects its
+    descriptions match, default: matched now) let a model continue an episode already under way.
+    """
 
     n_actions = N_ACTIONS
 
-    def __init__(self, level: Any, atoms: Sequence[str]):
+    def __init__(self, level: Any, atoms: Sequence[str], extractor: Any = None, targets: Any = None):
         self.u = level.unwrapped
-        self.extractor = BabyAIFluents(atoms)
-        self.extractor.reset(self.u)
+        if extractor is None:
+            extractor = BabyAIFluents(atoms)
+            extractor.reset(self.u)
+        self.extractor = extractor
         self.atoms = self.extractor.atoms
         objects = [o for o in self.u.grid.grid if o is not None and o.type != "wall"]
         objects += [self.u.carrying] if self.u.carrying is not None else []
         objects += [o.contains for o in objects if getattr(o, "contains", None) is not None]
         self.objects = objects
         self.doors = [o for o in objects if o.type == "door"]
+        self.movables = [o for o in objects if o.type in MOVABLE]
+        self.container = {id(o.contains): o for o in objects if getattr(o, "contains", None) is not None}
+        self.targets = targets if targets is not None else atom_targets(self.u, self.atoms)
+        self._walls = self._wall_mask()
+        self._maps: dict[tuple[int, int], list[int]] = {}
 
     def snapshot(self) -> tuple:
         u = self.u
@@ -84,67 +105,224 @@ class LevelModel:
         return self.extractor.step(self.u, action)
 
     def key(self) -> Hashable:
-        """Pose, carried object, what lies in every cell, the doors' states, the extractor's object cells."""
+        """Pose, carried object, the movable objects' cells (None: not on the grid), the doors' states, the
+        extractor's object cells — walls and doors never move, so this is what lies in every cell."""
         u = self.u
-        doors = tuple((d.is_open, d.is_locked) for d in self.doors)
-        cells = tuple(map(id, u.grid.grid))
+        cells, width = u.grid.grid, u.grid.width
+        where = []
+        for o in self.movables:
+            pos = o.cur_pos
+            if pos is None or pos[0] < 0:
+                where.append(None)
+                continue
+            x, y = int(pos[0]), int(pos[1])
+            where.append(x + width * y if cells[x + width * y] is o else None)
         return (
-            tuple(u.agent_pos),
+            int(u.agent_pos[0]),
+            int(u.agent_pos[1]),
             int(u.agent_dir),
             id(u.carrying),
-            cells,
-            doors,
+            tuple(where),
+            tuple((d.is_open, d.is_locked) for d in self.doors),
             tuple(self.extractor._poss),
         )
+
+    # -- guidance ------------------------------------------------------------------------------------
+    def _wall_mask(self) -> list[bool]:
+        return [c is not None and c.type == "wall" for c in self.u.grid.grid]
+
+    def _distances(self, cell: tuple[int, int]) -> list[int]:
+        """Steps from ``cell`` to every cell through anything but walls (a lower bound on walking there)."""
+        found = self._maps.get(cell)
+        if found is not None:
+            return found
+        width, height = self.u.grid.width, self.u.grid.height
+        dist = [FAR] * (width * height)
+        start = cell[0] + width * cell[1]
+        dist[start] = 0
+        todo = deque([start])
+        walls = self._walls
+        while todo:
+            i = todo.popleft()
+            x, y, d = i % width, i // width, dist[i] + 1
+            steps = ((i + 1, x + 1 < width), (i - 1, x > 0), (i + width, y + 1 < height), (i - width, y > 0))
+            for j, ok in steps:
+                if ok and dist[j] == FAR and not walls[j]:
+                    dist[j] = d
+                    todo.append(j)
+        self._maps[cell] = dist
+        return dist
+
+    def _cell(self, o: Any) -> tuple[int, int] | None:
+        pos, grid = o.cur_pos, self.u.grid
+        if pos is None or pos[0] < 0:
+            return None
+        x, y = int(pos[0]), int(pos[1])
+        return (x, y) if grid.grid[x + grid.width * y] is o else None
+
+    def _reach(self, o: Any) -> float:
+        """Fewest actions (a lower bound) until the agent faces ``o``; NEVER if it cannot."""
+        u = self.u
+        if u.carrying is o:
+            return 1  # dropped in front of it
+        cell = self._cell(o)
+        if cell is None:
+            box = self.container.get(id(o))
+            if box is None:
+                return NEVER
+            at = box.cur_pos
+            here = u.grid.get(int(at[0]), int(at[1])) if at is not None and at[0] >= 0 else None
+            if here is box:
+                return self._reach(box) + 1  # toggled open
+            if here is not o:
+                return NEVER
+            cell = (int(at[0]), int(at[1]))  # let out of its box (minigrid leaves its cur_pos unset)
+        ax, ay = int(u.agent_pos[0]), int(u.agent_pos[1])
+        d = self._distances(cell)[ax + u.grid.width * ay]
+        if d >= FAR:
+            return NEVER
+        if d == 1:
+            dx, dy = DIR_TO_VEC[int(u.agent_dir)]
+            return 0 if (ax + dx, ay + dy) == cell else 1
+        return max(d - 1, 1)
+
+    def _put(self, moved: Sequence[Any], fixed: Sequence[Any]) -> float:
+        """Fewest actions (a lower bound) until a ``moved`` object is dropped next to a ``fixed`` one."""
+        u = self.u
+        ax, ay = int(u.agent_pos[0]), int(u.agent_pos[1])
+        here = ax + u.grid.width * ay
+        if any(u.carrying is m for m in moved):
+            cells = [c for f in fixed if (c := self._cell(f)) is not None]
+            steps = [self._distances(c)[here] for c in cells]
+            return min((max(d - 2, 0) + 1 for d in steps if d < FAR), default=NEVER)
+        return min((self._reach(m) + 2 for m in moved), default=NEVER)
+
+    def estimate(self) -> list[float]:
+        """Per atom, a lower bound on the actions until it holds (0: it holds now; 0 for an atom it cannot
+        read; NEVER when no matching object is left to reach)."""
+        u = self.u
+        out = []
+        for kind, first, second in self.targets:
+            if kind in ("at",):
+                out.append(min((self._reach(o) for o in first), default=NEVER))
+            elif kind in ("carrying", "picked_up"):
+                held = any(u.carrying is o for o in first)
+                if held:
+                    out.append(0 if kind == "carrying" else 2)
+                else:
+                    out.append(min((self._reach(o) + 1 for o in first), default=NEVER))
+            elif kind in ("open", "opened"):
+                if kind == "open" and any(getattr(o, "is_open", False) for o in first if o.type == "door"):
+                    out.append(0)
+                else:
+                    out.append(min((self._reach(o) + 1 for o in first), default=NEVER))
+            elif kind in ("next_to", "put_next_to"):
+                out.append(self._put(first, second))
+            else:
+                out.append(0)
+        return out
+
+
+def atom_targets(u: Any, atoms: Sequence[str]) -> list[tuple[str, list[Any], list[Any]]]:
+    """Per atom: its predicate and the objects its first and last descriptions match in level ``u`` now
+    (what :meth:`LevelModel.estimate` measures distances to); an atom it cannot read gets no objects."""
+    out = []
+    for atom in atoms:
+        try:
+            parsed = parse_atom(atom)
+            descs = list(parsed.objects)
+            first = [o for o, _ in matching_objects(u, descs[0])] if descs else []
+            second = [o for o, _ in matching_objects(u, descs[-1])] if descs else []
+            out.append((str(parsed.predicate), first, second))
+        except (RbpError, AttributeError, IndexError, TypeError):
+            out.append(("", [], []))
+    return out
 
 
 def _quiet():
     return contextlib.redirect_stdout(io.StringIO())  # minigrid prints every rejected level sample
 
 
-def solve_level(level_id: str, seed: int, formula: str, with_mission: bool, max_nodes: int) -> dict[str, Any]:
-    """Plan ``formula`` on level ``level_id`` reset with ``seed``; execute the plan on a fresh copy."""
-    with _quiet():
-        level = _make_one(level_id, {})
-        level.reset(seed=seed)
-    mission = instr_to_formula(level.instrs) if hasattr(level, "instrs") else None
+class BabyAIEpisode:
+    """A BabyAI or MiniGrid level reset with ``seed``, stepped through gymnasium's own ``step``, its
+    fluents over ``atoms`` and its mission's atoms (the ``planning_episode`` hook, rbplatform.planning).
+
+    Its world model is a second copy of the level, made the same way on first use and kept in step with
+    the real one action by action (:class:`LevelModel` applies each action as minigrid would), so that a
+    replan starts from the current state without copying the level.
+    """
+
+    def __init__(self, env_id: str, *, seed: int, atoms: Sequence[str] = (), **options: Any):
+        self.env_id, self.seed, self.options = env_id, seed, options
+        self.level = self._fresh()
+        instrs = getattr(self.level, "instrs", None)
+        self.mission = instr_to_formula(instrs) if instrs is not None else None
+        self.mission_text = str(self.level.mission)
+        own = sorted(compile_dfa(self.mission).atoms) if self.mission is not None else []
+        self.atoms = tuple(dict.fromkeys([*atoms, *own]))
+        self.reader = BabyAIFluents(self.atoms)
+        self.reader.reset(self.level)
+        self._model: LevelModel | None = None
+        self._taken: list[int] = []
+
+    def _fresh(self) -> Any:
+        with _quiet():
+            level = _make_one(self.env_id, self.options)
+            level.reset(seed=self.seed)
+        return level
+
+    @property
+    def steps_left(self) -> int:
+        return int(self.level.max_steps - self.level.step_count)
+
+    def model(self) -> LevelModel:
+        if self._model is None:
+            self._model = LevelModel(self._fresh(), self.atoms)
+            for action in self._taken:
+                self._model.step(action)
+        return self._model
+
+    def step(self, action: int) -> Outcome:
+        _, reward, terminated, truncated, _ = self.level.step(action)
+        fluents = self.reader.step(self.level, action)
+        self._taken.append(action)
+        if self._model is not None:
+            self._model.step(action)
+        return Outcome(fluents, bool(terminated), bool(truncated), bool(terminated and reward > 0))
+
+
+def solve_level(
+    level_id: str, seed: int, formula: str, with_mission: bool, max_nodes: int, strategy: str = "bfs"
+) -> dict[str, Any]:
+    """Plan ``formula`` on level ``level_id`` reset with ``seed`` (with the mission ending the episode when
+    ``with_mission``) and execute it there (:func:`rbplatform.planning.follow`)."""
     goal = compile_dfa(formula)
-    ends = compile_dfa(mission) if with_mission and mission else None
-    atoms = sorted(set(goal.atoms) | (set(ends.atoms) if ends is not None else set()))
-    model = LevelModel(level, atoms)
-    budget = level.max_steps - level.step_count
-    start = time.perf_counter()
-    searched = search(model, goal, ends=ends, max_depth=budget, max_nodes=max_nodes)
-    seconds = time.perf_counter() - start
-    found = searched.plan
-    row: dict[str, Any] = {"seed": seed, "mission": level.mission, "feasible": found is not None}
+    episode = BabyAIEpisode(level_id, seed=seed, atoms=goal.atoms)
+    ends = compile_dfa(episode.mission) if with_mission and episode.mission else None
+    done = follow(episode, [goal], ends=ends, max_nodes=max_nodes, strategy=strategy)
+    feasible = done.status == "done"
+    row: dict[str, Any] = {"seed": seed, "mission": episode.mission_text, "feasible": feasible}
     row.update(
-        plan_seconds=seconds,
-        expanded=searched.expanded,
-        proved_infeasible=found is None and searched.complete,
+        plan_seconds=done.plan_seconds,
+        expanded=done.expanded,
+        proved_infeasible=done.status == "unsatisfiable",
     )
-    if found is None:
-        return row
-    row["length"] = len(found.actions)
-    row.update(execute(level_id, seed, found.actions, goal))
+    if feasible:
+        row.update(length=len(done.actions), satisfied=done.satisfied, mission_success=done.success)
     return row
 
 
 def execute(level_id: str, seed: int, actions: Sequence[int], goal: Any) -> dict[str, Any]:
     """Run ``actions`` on a fresh level through gymnasium's own step: did the goal and the mission hold?"""
-    with _quiet():
-        level = _make_one(level_id, {})
-        level.reset(seed=seed)
-    reader = BabyAIFluents(goal.atoms)
-    reader.reset(level)
+    episode = BabyAIEpisode(level_id, seed=seed, atoms=goal.atoms)
+    index = [episode.atoms.index(a) for a in goal.atoms]
     q = goal.initial
     success = ended_early = False
     for t, action in enumerate(actions):
-        _, reward, terminated, truncated, _ = level.step(action)
-        q = goal.next_state(q, {a for a, v in zip(goal.atoms, reader.step(level, action), strict=True) if v})
-        if terminated or truncated:
-            success = bool(terminated and reward > 0)
-            ended_early = t < len(actions) - 1
+        out = episode.step(action)
+        q = goal.next_state(q, {a for a, i in zip(goal.atoms, index, strict=True) if out.fluents[i]})
+        if out.terminated or out.truncated:
+            success, ended_early = out.success, t < len(actions) - 1
             break
     return {"satisfied": q in goal.accepting and not ended_early, "mission_success": success}
 
@@ -156,11 +334,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=50, help="levels reset with seeds 0..N-1")
     parser.add_argument("--with-mission", action="store_true", help="the level's mission ends the episode")
     parser.add_argument("--max-nodes", type=int, default=200_000, help="product states a search may expand")
+    parser.add_argument("--strategy", choices=STRATEGIES, default="bfs", help="rbplatform.planning's search")
     parser.add_argument("--json", action="store_true", help="one JSON line per level, then the summary")
     args = parser.parse_args(argv)
     try:
         rows = [
-            solve_level(args.level, s, args.formula, args.with_mission, args.max_nodes)
+            solve_level(args.level, s, args.formula, args.with_mission, args.max_nodes, args.strategy)
             for s in range(args.seeds)
         ]
     except RbpError as exc:

@@ -1,0 +1,186 @@
+"""``rbp plan``: act on a specification without learning — plan it on seeded episodes, execute, check.
+
+    rbp plan --env BabyAI-GoToRedBall-v0 --episodes 20 --seed 0                  # the level's own mission
+    rbp plan --env BabyAI-GoToRedBall-v0 --sentence "go to a box and then open it" --episodes 5 --json
+    rbp plan --env BabyAI-PickupLoc-v0 --formula "F carrying_object" --bolt "never go to a box"
+
+The environment plugin supplies the world model through its optional ``planning_episode`` hook
+(:mod:`rbplatform.planning`); without ``--sentence``/``--formula`` the goal is the level's own mission, and
+the mission always ends the episode (a plan must satisfy the goal by the step the mission succeeds). Each
+episode (seeds S..S+N-1) is planned, executed through the environment's own step — replanning from the
+current state when the automata move elsewhere than planned — and checked: every goal rule's DFA on the real
+fluents, and the environment's own success signal. A specification that no plan can satisfy is reported in
+English with the automaton state where the search got stuck.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+from functools import cache
+from typing import Any
+
+from rbplatform import plugins
+from rbplatform.cli.plugin_options import add_translator_arguments, translator_from
+from rbplatform.errors import RbpError
+
+HELP = "plan a specification on seeded episodes of an environment, execute the plans and check them"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--env", required=True, metavar="ID", help="the environment id, e.g. BabyAI-GoTo-v0")
+    parser.add_argument(
+        "--env-plugin",
+        metavar="NAME",
+        help="the rbplatform.envs plugin (default: the one installed plugin with a planning_episode hook)",
+    )
+    goal = parser.add_mutually_exclusive_group()
+    goal.add_argument("--sentence", help="the goal in English, read by --translator")
+    goal.add_argument("--formula", help="the goal as an LTLf formula over the domain's fluents")
+    parser.add_argument(
+        "--bolt", action="append", default=[], metavar="SENTENCE", help="a bolt to keep as well (repeatable)"
+    )
+    parser.add_argument(
+        "--bolt-formula", action="append", default=[], metavar="F", help="a bolt as a formula (repeatable)"
+    )
+    add_translator_arguments(parser, default="cfg")
+    parser.add_argument("--episodes", type=_positive, default=10, metavar="N", help="episodes (default 10)")
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="the first seed (default 0)")
+    parser.add_argument(
+        "--max-nodes", type=_positive, default=50_000, metavar="M", help="product states per search"
+    )
+    parser.add_argument(
+        "--strategy",
+        choices=("bfs", "astar", "progressive"),
+        default="progressive",
+        help="rbplatform.planning's search (default progressive: stage by stage along the automaton)",
+    )
+    parser.add_argument("--json", action="store_true", help="one JSON object per episode, then the summary")
+
+
+def _positive(value: str) -> int:
+    if not value.isdigit() or int(value) < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {value!r}")
+    return int(value)
+
+
+def run(args: argparse.Namespace) -> int:
+    planner = Planner.of(args.env_plugin, args)
+    rows = []
+    for seed in range(args.seed, args.seed + args.episodes):
+        row = planner.episode(args.env, seed)
+        rows.append(row)
+        print(json.dumps(row) if args.json else _row_text(row), flush=True)
+    summary = summarise(rows)
+    if args.json:
+        print(json.dumps({"summary": summary}))
+    else:
+        print(_summary_text(args.env, summary))
+    return 0
+
+
+class Planner:
+    """What ``rbp plan`` plans: the env plugin's hook, the goal and bolt formulas, the domain's English."""
+
+    def __init__(self, hook: Any, goal: list[str], bolts: list[str], describe: Any, options: dict[str, Any]):
+        self.hook, self.goal, self.bolts, self.describe = hook, goal, bolts, describe
+        self.max_nodes, self.strategy = options["max_nodes"], options["strategy"]
+
+    @classmethod
+    def of(cls, env_plugin: str | None, args: argparse.Namespace) -> Planner:
+        from rbplatform.logic import compile_dfa, render
+        from rbplatform.planning import episode_hook
+
+        name, hook = episode_hook(env_plugin)
+        fluents = getattr(hook, "fluents", None)
+        vocabulary = plugins.load("fluents", fluents).vocabulary() if fluents else None
+        texts = [args.sentence] if args.sentence else []
+        texts += args.bolt
+        translated = {}
+        if texts:
+            if vocabulary is None:
+                raise RbpError(f"the {name!r} env plugin names no fluents vocabulary to read sentences in")
+            translator = translator_from(args)
+            translated = {t: str(translator.translate(t, vocabulary).formula) for t in texts}
+        goal = [translated[args.sentence]] if args.sentence else ([args.formula] if args.formula else [])
+        bolts = [translated[t] for t in args.bolt] + list(args.bolt_formula)
+        for formula in goal + bolts:
+            dfa = compile_dfa(formula)  # a bad formula is one error line, before any episode
+            if vocabulary is not None:
+                vocabulary.check(list(dfa.atoms))
+        describe = vocabulary.describe if vocabulary is not None else render.plain_words
+        return cls(hook, goal, bolts, describe, {"max_nodes": args.max_nodes, "strategy": args.strategy})
+
+    def episode(self, env_id: str, seed: int) -> dict[str, Any]:
+        """Plan, execute and check one episode: its row."""
+        from rbplatform.planning import follow, stuck_report
+
+        atoms = sorted({a for f in self.goal + self.bolts for a in _dfa(f).atoms})
+        episode = self.hook(env_id, seed=seed, atoms=atoms)
+        if not self.goal and episode.mission is None:
+            raise RbpError(f"{env_id} has no mission formula: give the goal with --sentence or --formula")
+        goal_formulas = (self.goal or [episode.mission]) + self.bolts
+        ends = _dfa(episode.mission) if episode.mission is not None else None
+        goal = [_dfa(f) for f in goal_formulas]
+        done = follow(episode, goal, ends=ends, max_nodes=self.max_nodes, strategy=self.strategy)
+        row: dict[str, Any] = {"seed": seed, "mission": episode.mission_text, "goal": goal_formulas}
+        row.update(done.as_dict())
+        if done.status != "done":
+            why = stuck_report(goal, done.stuck, self.describe)
+            if done.status == "unsatisfiable":
+                row["explanation"] = f"unsatisfiable in this level within {episode.steps_left} steps: {why}"
+            elif done.status == "unknown":
+                row["explanation"] = f"not decided: the search stopped at --max-nodes {self.max_nodes}; {why}"
+            else:
+                row["explanation"] = f"execution kept diverging from the plan; {why}"
+        return row
+
+
+@cache
+def _dfa(formula: str) -> Any:
+    from rbplatform.logic import compile_dfa
+
+    return compile_dfa(formula)
+
+
+def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Counts and medians over episode rows."""
+    executed = [r for r in rows if r["status"] == "done"]
+    lengths = [r["length"] for r in executed]
+    times = [r["plan_ms"] for r in rows]
+    return {
+        "episodes": len(rows),
+        "planned": len(executed),
+        "success": sum(r["success"] for r in rows),
+        "satisfied": sum(r["satisfied"] for r in rows),
+        "unsatisfiable": sum(r["status"] == "unsatisfiable" for r in rows),
+        "unknown": sum(r["status"] in ("unknown", "diverged") for r in rows),
+        "replans": sum(r["replans"] for r in rows),
+        "length_median": statistics.median(lengths) if lengths else None,
+        "plan_ms_median": round(statistics.median(times), 3) if times else None,
+        "plan_ms_max": round(max(times), 3) if times else None,
+    }
+
+
+def _row_text(row: dict[str, Any]) -> str:
+    verdict = "satisfied" if row["satisfied"] else "NOT satisfied"
+    success = "success" if row["success"] else "no success"
+    text = (
+        f"seed {row['seed']:>5}  {row['status']:<13} {verdict:<13} {success:<10}  "
+        f"{row['length']:>4} steps  {row['plan_ms']:>9.1f} ms  {row['mission']}"
+    )
+    if "explanation" in row:
+        text += f"\n             {row['explanation']}"
+    return text
+
+
+def _summary_text(env_id: str, s: dict[str, Any]) -> str:
+    n = s["episodes"]
+    length = "-" if s["length_median"] is None else f"{s['length_median']:g}"
+    return (
+        f"{env_id}: {n} episodes; planned {s['planned']}, success (the environment's) {s['success']}/{n}, "
+        f"specification satisfied {s['satisfied']}/{n}; unsatisfiable {s['unsatisfiable']}, undecided "
+        f"{s['unknown']}; replans {s['replans']}; plan length median {length}; planning time median "
+        f"{s['plan_ms_median']:.1f} ms, max {s['plan_ms_max']:.1f} ms"
+    )
