@@ -109,6 +109,77 @@ class _Automata:
         self.dead = [[d >= len(t) for d in dist] for dist, t in zip(self.dist, self.tables, strict=True)]
         self.initial = tuple(a.initial for a in autos)
         self.progress = [self._progress(r) for r in range(len(dfas))]
+        self.landmarks = [self._landmarks(r) for r in range(len(dfas))]
+        # a progressive stage's measure: distance to acceptance plus the landmarks still to make true
+        self.measure = [
+            [d + len(m) for d, m in zip(dist, marks, strict=True)]
+            for dist, marks in zip(self.dist, self.landmarks, strict=True)
+        ]
+        self.advance = [self._advance(r) for r in range(len(dfas))]
+
+    def _advance(self, r: int) -> list[list[tuple[int, ...]]] | None:
+        """Per state, the minimal sets of columns whose holding moves rule ``r`` to a live state of lower
+        measure (what a progressive stage looks for)."""
+        columns, measure, dead = self.columns[r], self.measure[r], self.dead[r]
+        if len(columns) > MAX_GUIDED_ATOMS:
+            return None
+        out = []
+        for q, row in enumerate(self.tables[r]):
+            needs = {
+                tuple(c for bit, c in enumerate(columns) if v >> bit & 1)
+                for v, q2 in enumerate(row)
+                if measure[q2] < measure[q] and not dead[q2]
+            }
+            ordered = sorted(needs, key=len)
+            out.append([n for i, n in enumerate(ordered) if not any(set(m) <= set(n) for m in ordered[:i])])
+        return out
+
+    def stage_heuristic(
+        self, states: tuple[int, ...], estimate: Sequence[float] | None, which: range
+    ) -> float:
+        """A lower bound on the actions until the measure of some rule of ``which`` drops (a progressive
+        stage's target); ``inf`` when the model says that some rule can never accept from here."""
+        if estimate is None:
+            return 1
+        if self.heuristic(states, estimate) == math.inf:
+            return math.inf
+        best = math.inf
+        for r in which:
+            q = states[r]
+            advance = self.advance[r]
+            if advance is None:
+                return 1
+            for need in advance[q]:
+                cost = max([1, *(estimate[c] for c in need)])
+                if cost < best:
+                    best = cost
+        return best
+
+    def _landmarks(self, r: int) -> list[tuple[int, ...]]:
+        """Per state, the columns that must hold at some later step on every way to acceptance (without
+        them, no accepting state can be reached); none for a rule with too many atoms."""
+        columns, table, accept = self.columns[r], self.tables[r], self.accept[r]
+        n = len(table)
+        if len(columns) > MAX_GUIDED_ATOMS:
+            return [()] * n
+        marks: list[list[int]] = [[] for _ in range(n)]
+        for bit, c in enumerate(columns):
+            preds: list[set[int]] = [set() for _ in range(n)]
+            for q, row in enumerate(table):
+                for v, q2 in enumerate(row):
+                    if not v >> bit & 1:
+                        preds[q2].add(q)
+            reach = [bool(a) for a in accept]
+            todo = [q for q in range(n) if reach[q]]
+            while todo:
+                for p in preds[todo.pop()]:
+                    if not reach[p]:
+                        reach[p] = True
+                        todo.append(p)
+            for q in range(n):
+                if not reach[q] and not self.dead[r][q]:
+                    marks[q].append(c)
+        return [tuple(m) for m in marks]
 
     def _progress(self, r: int) -> list[list[tuple[tuple[int, ...], int]]] | None:
         """Per state, the transitions that leave it for a live state — the automaton must take one of them
@@ -151,8 +222,8 @@ class _Automata:
         return any(d[q] for d, q in zip(self.dead[which], states[which], strict=True))
 
     def distance(self, states: tuple[int, ...]) -> int:
-        """The rules' summed distance to acceptance (what a progressive stage must lower)."""
-        return sum(d[q] for d, q in zip(self.dist, states, strict=True))
+        """What a progressive stage must lower: the rules' summed distance to acceptance and landmarks."""
+        return sum(m[q] for m, q in zip(self.measure, states, strict=True))
 
     def heuristic(self, states: tuple[int, ...], estimate: Sequence[float] | None) -> float:
         """A lower bound on the actions until every rule accepts: the largest over rules of the cheapest way
@@ -171,6 +242,9 @@ class _Automata:
                 cost = max([1, *(estimate[c] for c in need)]) + after
                 if cost < best:
                     best = cost
+            for c in self.landmarks[r][q]:  # it must hold some time: it takes at least its estimate
+                if estimate[c] > best:
+                    best = estimate[c]
             h = max(h, best)
         return h
 
@@ -243,7 +317,7 @@ def search(
     root = model.snapshot()
     try:
         if strategy == "progressive":
-            found = run.progressive(start_q + end_q)
+            found = run.progressive(start_q + end_q, weight)
         else:
             found = run.full(start_q + end_q, strategy, weight)
     finally:
@@ -327,7 +401,13 @@ class _Run:
                 if push is not None:
                     push((model.snapshot(), q2, path, tail))
                     continue
-                h = autos.heuristic(q2, estimate() if estimate is not None else None)
+                guess = estimate() if estimate is not None else None
+                if stage is None:
+                    h = autos.heuristic(q2, guess)
+                else:  # the goal's rules first; the episode's end only once the goal holds
+                    goal_done = autos.accepting(q2, slice(0, self.n_goal))
+                    rules = range(self.n_goal, len(q2)) if goal_done else range(self.n_goal)
+                    h = autos.stage_heuristic(q2, guess, rules)
                 if h == math.inf:  # the model says some rule can never accept from here
                     continue
                 g = len(path)
@@ -346,7 +426,7 @@ class _Run:
         n = self.n_goal
         return Search(Plan(actions, tuple(t[:n] for t in trail), self.expanded), self.expanded, True)
 
-    def progressive(self, q0: tuple[int, ...]) -> Search:
+    def progressive(self, q0: tuple[int, ...], weight: float) -> Search:
         """Stage by stage towards acceptance, committing to each stage's plan; ``astar`` from the start
         when a stage finds no way closer."""
         model, n = self.model, self.n_goal
@@ -355,17 +435,19 @@ class _Run:
             return Search(Plan((), (), 0), 0, True)
         q, actions, trail = q0, (), ()
         while True:
-            found = self._search(q, "astar", 1.0, self.autos.distance(q), len(actions))
+            before = model.snapshot()
+            found = self._search(q, "astar", weight, self.autos.distance(q), len(actions))
             if isinstance(found, bool):
                 break
             more, tail, done, _ = found
+            model.restore(before)
             for action in more:  # commit: the model moves to the stage's end
                 model.step(action)
             q, actions, trail = tail[-1], actions + more, trail + tail
             if done:
                 return Search(Plan(actions, tuple(t[:n] for t in trail), self.expanded), self.expanded, True)
         model.restore(self._root_snapshot)
-        return self.full(q0, "astar", 1.0)
+        return self.full(q0, "astar", weight)
 
     def __post_init__(self) -> None:
         self._root_snapshot = self.model.snapshot()
@@ -441,6 +523,7 @@ def follow(
     ends: DFA | None = None,
     max_nodes: int = 200_000,
     strategy: str = "progressive",
+    weight: float = 1.0,
     max_replans: int = 10,
 ) -> Followed:
     """Plan ``goal`` on ``episode``'s model, execute the plan through the episode's own step, checking the
@@ -462,6 +545,7 @@ def follow(
             max_depth=episode.steps_left,
             max_nodes=max_nodes,
             strategy=strategy,
+            weight=weight,
         )
         result.plan_seconds += time.perf_counter() - start
         result.expanded += found.expanded

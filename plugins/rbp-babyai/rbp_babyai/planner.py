@@ -5,7 +5,7 @@ action as minigrid's step would (:mod:`rbp_babyai.lookahead`), reads the BabyAI 
 (:class:`~rbp_babyai.fluents.BabyAIFluents`), and saves and restores the level — agent pose, carried object,
 every object's cell and door state, the grid's cells, the extractor's memory — so that a search can branch.
 The ``done`` action (a no-op) is not offered. Its ``estimate`` guides the best-first strategies: per atom, a
-lower bound on the actions until it holds, from grid distances that ignore everything but walls.
+lower bound on the actions until it holds, from turns and moves that ignore everything but walls.
 
 :class:`BabyAIEpisode` is the env plugin's ``planning_episode`` hook (``rbp_babyai.env.make`` has it): a
 level reset with a seed, stepped through gymnasium's own ``step``, its mission as a formula
@@ -38,7 +38,7 @@ import numpy as np
 
 from rbp_babyai.env import _make_one
 from rbp_babyai.fluents import DIR_TO_VEC, BabyAIFluents, matching_objects
-from rbp_babyai.lookahead import _Level
+from rbp_babyai.lookahead import DROP, PICKUP, TOGGLE, _Level
 from rbp_babyai.semantics import instr_to_formula
 from rbp_babyai.vocabulary import parse_atom
 from rbplatform.errors import RbpError
@@ -75,83 +75,141 @@ class LevelModel:
         self.movables = [o for o in objects if o.type in MOVABLE]
         self.container = {id(o.contains): o for o in objects if getattr(o, "contains", None) is not None}
         self.targets = targets if targets is not None else atom_targets(self.u, self.atoms)
+        self._objects_state: tuple | None = None
         self._walls = self._wall_mask()
-        self._maps: dict[tuple[int, int], list[int]] = {}
+        self._maps: dict[tuple, list[int]] = {}
 
     def snapshot(self) -> tuple:
         u = self.u
-        return (
-            u.agent_pos,
-            u.agent_dir,
-            u.carrying,
-            list(u.grid.grid),
-            [(o.cur_pos, getattr(o, "is_open", None), getattr(o, "is_locked", None)) for o in self.objects],
-            dict(vars(self.extractor)),
-        )
+        return (u.agent_pos, u.agent_dir, u.carrying, self._objects(), dict(vars(self.extractor)))
 
     def restore(self, snapshot: tuple) -> None:
         u = self.u
-        u.agent_pos, u.agent_dir, u.carrying, grid, objects, extractor = snapshot
-        u.grid.grid[:] = grid
-        for o, (pos, is_open, is_locked) in zip(self.objects, objects, strict=True):
-            o.cur_pos = pos
-            if is_open is not None:
-                o.is_open, o.is_locked = is_open, is_locked
+        u.agent_pos, u.agent_dir, u.carrying, objects, extractor = snapshot
+        if objects is not self._objects_state:  # only pick-ups, drops and toggles change these
+            grid, states, _ = objects
+            u.grid.grid[:] = grid
+            for o, (pos, is_open, is_locked) in zip(self.objects, states, strict=True):
+                o.cur_pos = pos
+                if is_open is not None:
+                    o.is_open, o.is_locked = is_open, is_locked
+            self._objects_state = objects
         vars(self.extractor).clear()
         vars(self.extractor).update(extractor)
 
     def step(self, action: int) -> np.ndarray:
         _Level(self.u).apply(action)
+        if action in (PICKUP, DROP, TOGGLE):
+            self._objects_state = None
         return self.extractor.step(self.u, action)
 
     def key(self) -> Hashable:
-        """Pose, carried object, the movable objects' cells (None: not on the grid), the doors' states, the
-        extractor's object cells — walls and doors never move, so this is what lies in every cell."""
+        """Pose, carried object, the movable objects' cells and the doors' states (walls and doors never
+        move, so this is what lies in every cell), the extractor's object cells."""
         u = self.u
-        cells, width = u.grid.grid, u.grid.width
-        where = []
-        for o in self.movables:
-            pos = o.cur_pos
-            if pos is None or pos[0] < 0:
-                where.append(None)
-                continue
-            x, y = int(pos[0]), int(pos[1])
-            where.append(x + width * y if cells[x + width * y] is o else None)
         return (
             int(u.agent_pos[0]),
             int(u.agent_pos[1]),
             int(u.agent_dir),
             id(u.carrying),
-            tuple(where),
-            tuple((d.is_open, d.is_locked) for d in self.doors),
+            self._objects()[2],
             tuple(self.extractor._poss),
         )
+
+    def _objects(self) -> tuple:
+        """The grid's cells, every object's (cell, open, locked), and their key: shared by all the states
+        between two pick-ups, drops or toggles, so that turning and moving copy none of it."""
+        if self._objects_state is None:
+            u = self.u
+            cells, width = u.grid.grid, u.grid.width
+            where = []
+            for o in self.movables:
+                pos = o.cur_pos
+                if pos is None or pos[0] < 0:
+                    where.append(None)
+                    continue
+                x, y = int(pos[0]), int(pos[1])
+                where.append(x + width * y if cells[x + width * y] is o else None)
+            doors = tuple((d.is_open, d.is_locked) for d in self.doors)
+            states = [
+                (o.cur_pos, getattr(o, "is_open", None), getattr(o, "is_locked", None)) for o in self.objects
+            ]
+            self._objects_state = (list(cells), states, (tuple(where), doors))
+        return self._objects_state
 
     # -- guidance ------------------------------------------------------------------------------------
     def _wall_mask(self) -> list[bool]:
         return [c is not None and c.type == "wall" for c in self.u.grid.grid]
 
-    def _distances(self, cell: tuple[int, int]) -> list[int]:
-        """Steps from ``cell`` to every cell through anything but walls (a lower bound on walking there)."""
-        found = self._maps.get(cell)
+    def _facing(self, cell: tuple[int, int], blocked: tuple[int, ...] = ()) -> list[int]:
+        """Per agent pose (index ``4 * (x + width * y) + direction``), the fewest turns and moves through
+        anything but walls and the ``blocked`` cells (locked doors) until the agent faces ``cell`` — a lower
+        bound (objects and other doors cost nothing)."""
+        found = self._maps.get((cell, blocked))
         if found is not None:
             return found
-        width, height = self.u.grid.width, self.u.grid.height
-        dist = [FAR] * (width * height)
-        start = cell[0] + width * cell[1]
-        dist[start] = 0
-        todo = deque([start])
-        walls = self._walls
+        width, height, walls = self.u.grid.width, self.u.grid.height, self._walls
+        if blocked:
+            walls = list(walls)
+            for i in blocked:
+                walls[i] = True
+        dist = [FAR] * (4 * width * height)
+        todo: deque[int] = deque()
+        tx, ty = cell
+        for d, (dx, dy) in enumerate(DIR_TO_VEC):  # standing next to the cell, facing it
+            x, y = tx - dx, ty - dy
+            if 0 <= x < width and 0 <= y < height and not walls[x + width * y]:
+                dist[4 * (x + width * y) + d] = 0
+                todo.append(4 * (x + width * y) + d)
         while todo:
             i = todo.popleft()
-            x, y, d = i % width, i // width, dist[i] + 1
-            steps = ((i + 1, x + 1 < width), (i - 1, x > 0), (i + width, y + 1 < height), (i - width, y > 0))
-            for j, ok in steps:
-                if ok and dist[j] == FAR and not walls[j]:
-                    dist[j] = d
+            n, d = divmod(i, 4)
+            step = dist[i] + 1
+            for j in (4 * n + (d + 1) % 4, 4 * n + (d - 1) % 4):  # turned left or right into this pose
+                if dist[j] == FAR:
+                    dist[j] = step
                     todo.append(j)
-        self._maps[cell] = dist
+            dx, dy = DIR_TO_VEC[d]
+            x, y = n % width - dx, n // width - dy  # moved forward into this pose
+            if 0 <= x < width and 0 <= y < height and not walls[x + width * y]:
+                j = 4 * (x + width * y) + d
+                if dist[j] == FAR:
+                    dist[j] = step
+                    todo.append(j)
+        self._maps[(cell, blocked)] = dist
         return dist
+
+    def _face(self, cell: tuple[int, int], at: tuple[int, int] | None = None) -> float:
+        """Fewest actions (a lower bound) until the agent faces ``cell``: around the doors it cannot unlock
+        with what it carries, or by fetching a key for one of them first. From cell ``at`` (any direction)
+        instead of the agent's pose: without the keys."""
+        u = self.u
+        carried = u.carrying.color if u.carrying is not None and u.carrying.type == "key" else None
+        width = u.grid.width
+        locked = [d for d in self.doors if d.is_locked and d.color != carried]
+        blocked = tuple(sorted(blocked_of(locked, width)))
+        facing = self._facing(cell, blocked)
+        if at is not None:
+            n = 4 * (at[0] + width * at[1])
+            best = min(facing[n : n + 4])
+            return NEVER if best >= FAR else best
+        pose = self._pose()
+        best = facing[pose]
+        colours = {d.color for d in locked}
+        for k in self.movables:  # or fetch a key first, then go through its doors
+            if k.type == "key" and k.color in colours and (key_at := self._cell(k)) is not None:
+                unlocked = tuple(
+                    i for d, i in zip(locked, blocked_of(locked, width), strict=True) if d.color != k.color
+                )
+                n = 4 * (key_at[0] + width * key_at[1])
+                onwards = max(min(self._facing(cell, tuple(sorted(unlocked)))[n : n + 4]) - 1, 1)
+                fetch = self._facing(key_at, blocked)[pose] + 1 + onwards
+                best = min(best, fetch + (1 if u.carrying is not None else 0))
+        return NEVER if best >= FAR else best
+
+    def _pose(self) -> int:
+        u = self.u
+        return 4 * (int(u.agent_pos[0]) + u.grid.width * int(u.agent_pos[1])) + int(u.agent_dir)
 
     def _cell(self, o: Any) -> tuple[int, int] | None:
         pos, grid = o.cur_pos, self.u.grid
@@ -177,25 +235,46 @@ class LevelModel:
             if here is not o:
                 return NEVER
             cell = (int(at[0]), int(at[1]))  # let out of its box (minigrid leaves its cur_pos unset)
-        ax, ay = int(u.agent_pos[0]), int(u.agent_pos[1])
-        d = self._distances(cell)[ax + u.grid.width * ay]
-        if d >= FAR:
-            return NEVER
-        if d == 1:
-            dx, dy = DIR_TO_VEC[int(u.agent_dir)]
-            return 0 if (ax + dx, ay + dy) == cell else 1
-        return max(d - 1, 1)
+        return self._face(cell)
+
+    def _open(self, o: Any) -> float:
+        """Fewest actions (a lower bound) until a toggle opens ``o``: a locked door needs its key first."""
+        u = self.u
+        if (
+            o.type != "door"
+            or not o.is_locked
+            or (u.carrying is not None and u.carrying.color == o.color and u.carrying.type == "key")
+        ):
+            return self._reach(o) + 1
+        cell, best = self._cell(o), NEVER
+        drop = 1 if u.carrying is not None else 0
+        for k in self.movables:
+            if (
+                k.type == "key"
+                and k.color == o.color
+                and (at := self._cell(k)) is not None
+                and cell is not None
+            ):
+                best = min(best, drop + self._reach(k) + 1 + max(self._face(cell, at) - 1, 1) + 1)
+        return best
 
     def _put(self, moved: Sequence[Any], fixed: Sequence[Any]) -> float:
         """Fewest actions (a lower bound) until a ``moved`` object is dropped next to a ``fixed`` one."""
         u = self.u
-        ax, ay = int(u.agent_pos[0]), int(u.agent_pos[1])
-        here = ax + u.grid.width * ay
         if any(u.carrying is m for m in moved):
+            # facing a cell next to f, the agent is at most a move and two turns from facing f
             cells = [c for f in fixed if (c := self._cell(f)) is not None]
-            steps = [self._distances(c)[here] for c in cells]
-            return min((max(d - 2, 0) + 1 for d in steps if d < FAR), default=NEVER)
-        return min((self._reach(m) + 2 for m in moved), default=NEVER)
+            return min((max(self._face(c) - 3, 0) + 1 for c in cells), default=NEVER)
+        cells = [c for f in fixed if (c := self._cell(f)) is not None]
+        best = NEVER
+        for m in moved:
+            reach, at = self._reach(m), self._cell(m)
+            # picked up from next to its cell, carried to face a cell next to f's (see above), dropped
+            carry = (
+                min((max(self._face(c, at) - 4, 0) for c in cells), default=NEVER) if at is not None else 0
+            )
+            best = min(best, reach + 1 + carry + 1)
+        return best
 
     def estimate(self) -> list[float]:
         """Per atom, a lower bound on the actions until it holds (0: it holds now; 0 for an atom it cannot
@@ -215,12 +294,17 @@ class LevelModel:
                 if kind == "open" and any(getattr(o, "is_open", False) for o in first if o.type == "door"):
                     out.append(0)
                 else:
-                    out.append(min((self._reach(o) + 1 for o in first), default=NEVER))
+                    out.append(min((self._open(o) for o in first), default=NEVER))
             elif kind in ("next_to", "put_next_to"):
                 out.append(self._put(first, second))
             else:
                 out.append(0)
         return out
+
+
+def blocked_of(doors: Sequence[Any], width: int) -> list[int]:
+    """The grid indices of ``doors``."""
+    return [int(d.cur_pos[0]) + width * int(d.cur_pos[1]) for d in doors]
 
 
 def atom_targets(u: Any, atoms: Sequence[str]) -> list[tuple[str, list[Any], list[Any]]]:
