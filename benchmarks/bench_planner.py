@@ -7,8 +7,8 @@ For each level and seed, two fresh copies of the level reset with that seed:
 
 - **bot**: ``minigrid.utils.baby_ai_bot.BabyAIBot`` (it sees only the agent's view and explores), asked for an
   action at every step (``replan``) until the episode ends; solved = minigrid's success (reward > 0);
-- **planner**: what ``rbp plan --env LEVEL`` does with no ``--sentence`` (``rbplatform.cli.plan.Planner``): the
-  level's mission as a formula (``rbp_babyai.semantics.instr_to_formula``) planned on the full grid,
+- **planner**: what ``rbp plan --env LEVEL`` does with no ``--sentence`` (``rbplatform.cli.plan.Planner``):
+  the level's mission as a formula (``rbp_babyai.semantics.instr_to_formula``) planned on the full grid,
   executed through gymnasium's own ``step``, checked by the DFA and by minigrid's success signal.
 
 Per level: how many levels the bot solves, on how many of those the planner succeeds (minigrid's signal), the
@@ -164,7 +164,8 @@ def table(results: list[dict[str, Any]]) -> str:
             else "-"
         )
         lines.append(
-            f"| {r['level'].removeprefix('BabyAI-').removesuffix('-v0')} | {r['levels']} | {r['bot_solved']} | "
+            f"| {r['level'].removeprefix('BabyAI-').removesuffix('-v0')} | {r['levels']} | "
+            f"{r['bot_solved']} | "
             f"{r['planner_on_bot_solved']} ({pct:.1f} %) | {steps} | {r['plan_ms_median']:.1f}, "
             f"{r['plan_ms_p90']:.1f}, {r['plan_ms_max']:.0f} | {r['bot_ms_median']:.1f} |"
         )
@@ -176,8 +177,9 @@ def table(results: list[dict[str, Any]]) -> str:
         if r["bot_steps_median"] is not None
     )
     lines.append(
-        f"\nOverall: the planner succeeds on {ours}/{solved} ({100 * ours / max(solved, 1):.1f} %) of the levels "
-        f"the bot solves; its median steps are no more than the bot's on {fewer}/{len(results)} levels."
+        f"\nOverall: the planner succeeds on {ours}/{solved} ({100 * ours / max(solved, 1):.1f} %) of the "
+        f"levels the bot solves; its median steps are no more than the bot's on {fewer}/{len(results)} "
+        "levels."
     )
     return "\n".join(lines)
 
@@ -202,7 +204,8 @@ def main() -> int:
         results.append(measure(level_id, seeds, planner))
         r = results[-1]
         print(
-            f"{level_id}: bot {r['bot_solved']}/{r['levels']}, planner {r['planner_on_bot_solved']} of those, "
+            f"{level_id}: bot {r['bot_solved']}/{r['levels']}, "
+            f"planner {r['planner_on_bot_solved']} of those, "
             f"plan ms median {r['plan_ms_median']:.1f} ({time.perf_counter() - start:.0f} s)",
             file=sys.stderr,
             flush=True,
