@@ -480,6 +480,15 @@ class Segmenter:
         if w.upos == "NUM" or w.lem in NUMBER_WORDS:
             np.head, mods[:] = "", [w.lem]
         for k in parse.children(w.id):
+            if k.deprel.startswith("spatial:"):  # rbp_nlp.spatial: "the key to the left of the red door"
+                comparator = k.deprel.split(":", 1)[1]
+                landmark = self.noun_phrase(parse, k, preds, items)
+                if np.relations and np.relations[-1][0] == comparator == "isbetween":
+                    np.relations[-1][1].append(landmark)
+                else:
+                    np.relations.append((comparator, [landmark]))
+                ids.append(k.id)
+                continue
             if k.id in preds and k.rel not in ("acl", "acl:relcl"):
                 continue
             if k.id > w.id and k.lem in BEFORE_ADVERBS | SEQUENCE_ADVERBS | {"again", "only", "too"}:
@@ -607,8 +616,11 @@ class Segmenter:
             ("in front", "front"),
         ):
             if text.startswith(phrase):
-                np.location = loc
                 taken = nxt[: len(phrase.split())]
+                after = nxt[len(taken)] if len(nxt) > len(taken) else None
+                if after is not None and after.low == "of":  # "on the left of the door": a relation
+                    return
+                np.location = loc
                 np.word_ids.extend(x.id for x in taken)
                 for x in taken:  # the parser may have made "left" a modifier of the noun
                     if x.lem in np.modifiers:

@@ -7,11 +7,12 @@ two propositions equally well, raises :class:`GroundingError` — the translator
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass, field
 
 from rbp_nlp.lexicon import NUMBER_WORDS, Lexicon
-from rbplatform.vocabulary import ObjectDescription, ObjectVocabulary, Vocabulary
+from rbplatform.vocabulary import ObjectDescription, ObjectVocabulary, Relation, Vocabulary
 
 STOP = {
     "the",
@@ -84,6 +85,8 @@ class NounPhrase:
     anaphoric: bool = False  # "that room", "this room": a phrase mentioned before, if there is one
     quantifier: str | None = None  # "any room": no particular one
     next_to: NounPhrase | None = None  # "the box next to the key"
+    # spatial relations to landmarks, a composable referent descriptor: [("isleftof", [the red door])]
+    relations: list[tuple[str, list[NounPhrase]]] = field(default_factory=list)
     extra: list[str] = field(default_factory=list)  # words kept for plain-domain matching ("with chair")
 
     def words(self) -> list[str]:
@@ -241,4 +244,23 @@ class ObjectGrounder:
             raise GroundingError(
                 f"{np.text!r}: location {np.location!r} is not in {self.vocabulary.name}", np.word_ids
             )
-        return ObjectDescription(kind, colour, loc)
+        where = tuple(self._relation(np, comparator, landmarks) for comparator, landmarks in np.relations)
+        return ObjectDescription(kind, colour, loc, where)
+
+    def _relation(self, np: NounPhrase, comparator: str, landmarks: list[NounPhrase]) -> Relation:
+        if comparator not in self.vocabulary.comparators:
+            raise GroundingError(
+                f"{np.text!r}: the domain {self.vocabulary.name} has no spatial relation {comparator!r}",
+                np.word_ids,
+            )
+        if comparator == "isbetween" and len(landmarks) == 1:
+            # "between the two balls": one description, twice
+            (pair,) = landmarks
+            counts = [m for m in pair.modifiers if _norm(m) == "2"]
+            if not counts:
+                raise GroundingError(f"{np.text!r}: between what and what?", np.word_ids)
+            one = self.describe(
+                dataclasses.replace(pair, modifiers=[m for m in pair.modifiers if m not in counts])
+            )
+            return Relation(comparator, (one, one))
+        return Relation(comparator, tuple(self.describe(x) for x in landmarks))

@@ -8,7 +8,7 @@ import re
 import time
 from typing import Any
 
-from rbp_nlp import models
+from rbp_nlp import models, spatial
 from rbp_nlp.clauses import Segmenter
 from rbp_nlp.grounding import GroundingError
 from rbp_nlp.lexicon import lexicon
@@ -80,6 +80,12 @@ class NLPTranslator:
         parse.run_on_splits = splits
         is_predicate = lambda w: self.segmenter.is_predicate(parse, w)  # noqa: E731
         repair_objects(parse, is_predicate)
+        if getattr(vocabulary, "comparators", ()):
+            relations = spatial.find_relations(parse)
+            consumed = {c for r in relations for c in r.consumed}
+            spatial.attach(
+                parse, relations, {w.id for w in parse if is_predicate(w) and w.id not in consumed}
+            )
         return restore_null_subjects(parse, is_predicate)
 
     def translate(self, text: str, vocabulary: Vocabulary) -> Translation:
