@@ -218,3 +218,17 @@ def test_bad_thresholds_are_errors():
         BabyAIFluents(["agent::isnextto(box)"], thresholds={"isnear": 1})
     with pytest.raises(RbpError, match="isnextto=-1"):
         BabyAIFluents(["agent::isnextto(box)"], thresholds={"isnextto": -1})
+
+
+@pytest.mark.parametrize(("side", "key"), [("isleftof", "k_left"), ("isrightof", "k_right")])
+def test_the_planner_takes_the_key_the_descriptor_names(side, key):
+    from rbp_babyai.planner import LevelModel
+    from rbplatform.planning import plan
+
+    goal = f"F picked_up[key::{side}(red_ball)]"
+    atoms = list(compile_dfa(goal).atoms)
+    found = plan(LevelModel(room(**LAYOUT), atoms), goal, max_depth=20)
+    assert found is not None
+    env = room(**LAYOUT)
+    trace = [set(step) for step in _trace(env, atoms, found.actions)]
+    assert evaluate(parse(goal), trace) and env.carrying is env.named[key]
