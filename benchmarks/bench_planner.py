@@ -25,6 +25,7 @@ import io
 import json
 import os
 import platform
+import signal
 import statistics
 import sys
 import time
@@ -90,12 +91,24 @@ def level_ids(patterns: list[str]) -> list[str]:
     return out
 
 
-def bot_episode(level_id: str, seed: int) -> dict[str, Any]:
+class _TooLong(Exception):
+    pass
+
+
+def _too_long(signum: int, frame: Any) -> None:
+    raise _TooLong
+
+
+def bot_episode(level_id: str, seed: int, limit_s: int = 10) -> dict[str, Any]:
+    """The bot on one level; a bot that has not finished after ``limit_s`` seconds (its ``replan`` can loop
+    for ever on a level it cannot solve) has not solved it."""
     with contextlib.redirect_stdout(io.StringIO()):
         env = gym.make(level_id).unwrapped
         env.reset(seed=seed)
     start = time.perf_counter()
     bot, steps, success = BabyAIBot(env), 0, False
+    signal.signal(signal.SIGALRM, _too_long)
+    signal.alarm(limit_s)
     try:
         while True:
             _, reward, terminated, truncated, _ = env.step(bot.replan())
@@ -103,13 +116,11 @@ def bot_episode(level_id: str, seed: int) -> dict[str, Any]:
             if terminated or truncated:
                 success = bool(terminated and reward > 0)
                 break
-    except Exception as exc:  # the bot's own failures (it says it cannot solve some levels)
-        return {
-            "solved": False,
-            "steps": steps,
-            "ms": (time.perf_counter() - start) * 1e3,
-            "error": repr(exc),
-        }
+    except Exception as exc:  # the bot's own failures (it says it cannot solve some levels), or too long
+        error = f"no answer within {limit_s} s" if isinstance(exc, _TooLong) else repr(exc)
+        return {"solved": False, "steps": steps, "ms": (time.perf_counter() - start) * 1e3, "error": error}
+    finally:
+        signal.alarm(0)
     return {"solved": success, "steps": steps, "ms": (time.perf_counter() - start) * 1e3}
 
 
