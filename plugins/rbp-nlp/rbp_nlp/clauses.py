@@ -58,6 +58,7 @@ SUBORDINATORS = {
     "since",
 }
 AGENTS = {"you", "we", "i", "robot", "agent", "drone", "bot", "he", "she", "they", "u"}
+AGENT_HEAD = "agent"  # the head of a place phrase the agent itself stands in ("between the two doors")
 NOMINAL = {"NOUN", "PROPN", "PRON", "NUM", "X", "ADJ", "SYM", "DET"}
 PRONOUNS = {"it", "them", "that", "this", "those", "these", "there", "him", "her", "itself"}
 PART_NOUNS = {
@@ -314,6 +315,19 @@ class Segmenter:
                     clause.subject = self.noun_phrase(parse, k, preds, [])
         for k in parse.children(v.id):
             if k.id in preds:
+                continue
+            if k.deprel.startswith(
+                "spatial:"
+            ):  # "go between the two doors": where the agent is (rbp_nlp.spatial)
+                comparator = k.deprel.split(":", 1)[1]
+                landmark = self.noun_phrase(parse, k, preds, items)
+                if items and items[-1][1].preposition == comparator == "isbetween":
+                    items[-1][1].phrases[0].relations[0][1].append(landmark)
+                    continue
+                place = NounPhrase(
+                    AGENT_HEAD, [], [k.id], landmark.text, relations=[(comparator, [landmark])]
+                )
+                items.append((k.id, Argument("Destination", [place], "and", comparator)))
                 continue
             if k.rel in ("obj", "iobj") and k.lem in AGENTS:
                 # "move the robot to the red room": the agent itself; its PPs are the verb's

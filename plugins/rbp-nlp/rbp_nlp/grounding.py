@@ -206,7 +206,7 @@ class ObjectGrounder:
 
     def _type(self, head: str, np: NounPhrase) -> str:
         types = self.vocabulary.types
-        if head in types:
+        if head in types or (head == self.vocabulary.agent and np.relations):
             return head
         generic = "object" if "object" in types else None
         if head in GENERIC_HEADS and generic:

@@ -34,7 +34,7 @@ from rbp_nlp.tree import (
     now,
 )
 from rbp_nlp.tree import seq as seq_formula
-from rbplatform.vocabulary import ObjectDescription, ObjectVocabulary, Vocabulary
+from rbplatform.vocabulary import SPATIAL, ObjectDescription, ObjectVocabulary, Vocabulary
 
 MOTION = {"go", "find", "continue", "leave", "be"}
 # adverbs that start the next step of a sequence ("eventually" does not: it only says the step comes later)
@@ -193,7 +193,14 @@ class Interpreter:
 
     def object_atom(self, predicate: str, np: NounPhrase) -> str:
         np = self._resolve(np)
-        atom = self.vocabulary.atom(self._template(predicate), self.describe(np))  # type: ignore[attr-defined]
+        desc = self.describe(np)
+        if desc.type == getattr(self.vocabulary, "agent", None):  # "go between the two doors"
+            if predicate != "at":
+                raise GroundingError(
+                    f"{np.text!r} is a place, not a thing to {predicate.replace('_', ' ')}", np.word_ids
+                )
+            return self.vocabulary.atom(SPATIAL, desc)  # type: ignore[attr-defined]
+        atom = self.vocabulary.atom(self._template(predicate), desc)  # type: ignore[attr-defined]
         if np.next_to is not None:
             rel = self.vocabulary.atom(
                 self._template("next_to"),

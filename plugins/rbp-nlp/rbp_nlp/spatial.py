@@ -5,7 +5,9 @@ Small parsers attach such phrases anywhere — to the noun, to the verb, as a re
 adverbial clause — so the relation is found in the words instead, the way a reader finds it: a marker
 ("to the left of", "in front of", "behind", "between", "above", "under", ...; optionally after "that is",
 "which is", "located"), its **subject** the nearest noun before it, its **landmark** the noun phrase after
-it (two for "between": "the red ball and the box", or "the two balls"). :func:`attach` then rewires the
+it (two for "between": "the red ball and the box", or "the two balls"). Right after a verb ("never go
+between the two doors") the subject is the agent: the verb's place is a spatial atom,
+``agent::isbetween(door,door)``. :func:`attach` then rewires the
 parse so that the landmark hangs off the subject with the relation ``spatial:<comparator>`` and the marker
 words off the landmark; whatever else had hung off those words goes back to the clause's verb. Relations
 chain by themselves: in "the ball to the left of the box behind the red key" the subject of "behind" is
@@ -81,6 +83,8 @@ def find_relations(parse: Parse) -> list[Relation]:
             intro.append(j)
             j -= 1
         subject = _noun_before(parse, j)
+        if subject is None and not intro and j >= 1 and words[j].upos in ("VERB", "AUX"):
+            subject = j  # "never go between the two doors": where the agent goes (a spatial atom)
         first = _landmark_after(parse, i + length)
         if subject is None or first is None or words[first[0]].low in AGENT_WORDS:
             i += length

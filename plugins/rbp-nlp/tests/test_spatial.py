@@ -35,6 +35,10 @@ CRD = [
     ("go to the ball on the left", "F at_ball_left"),
     ("go to the ball on the left of the box", "F at[ball::isleftof(box)]"),
     ("pick up the key behind you", "F picked_up_key_behind"),
+    # where the agent itself goes: a spatial atom, for bolts
+    ("never go between the two doors", "G !agent::isbetween(door,door)"),
+    ("stay between the two boxes until you pick up the key", "agent::isbetween(box,box) U picked_up_key"),
+    ("go to the red ball and never pass between the two doors", "F at_red_ball & G !agent::isbetween(door,door)"),
 ]
 
 
