@@ -473,6 +473,8 @@ class Episode(Protocol):
     ``atoms`` are the fluents :meth:`step` returns; ``mission`` is the formula (over fluents the plugin
     grounds) whose holding ends the episode with success, or None when the environment has no such goal;
     ``mission_text`` the task in words; ``steps_left`` the steps before the episode is truncated.
+    Optional: ``unresolved``, the descriptions in ``atoms`` that match nothing in this episode (a plan is
+    then not searched for: the specification is unsatisfiable there).
     """
 
     atoms: Sequence[str]
@@ -503,6 +505,7 @@ class Followed:
     expanded: int = 0
     replans: int = 0
     stuck: tuple[int, ...] = ()  # the goal rules' states where the search got stuck
+    unresolved: tuple[str, ...] = ()  # the episode's descriptions that match nothing (nothing searched)
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -533,6 +536,9 @@ def follow(
     n = len(goal)
     q = autos.initial
     result = Followed("done", rule_states=q[:n])
+    missing = tuple(getattr(episode, "unresolved", ()))
+    if missing:  # a description the level has nothing for: no plan can satisfy it, none is searched
+        return Followed("unsatisfiable", rule_states=q[:n], stuck=q[:n], unresolved=missing)
     while True:
         model = episode.model()
         start = time.perf_counter()

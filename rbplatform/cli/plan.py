@@ -126,7 +126,9 @@ class Planner:
         done = follow(episode, goal, ends=ends, max_nodes=self.max_nodes, strategy=self.strategy)
         row: dict[str, Any] = {"seed": seed, "mission": episode.mission_text, "goal": goal_formulas}
         row.update(done.as_dict())
-        if done.status != "done":
+        if done.unresolved:
+            row["explanation"] = f"unsatisfiable in this level: nothing here is {', '.join(done.unresolved)}"
+        elif done.status != "done":
             why = stuck_report(goal, done.stuck, self.describe)
             if done.status == "unsatisfiable":
                 row["explanation"] = f"unsatisfiable in this level within {episode.steps_left} steps: {why}"

@@ -78,6 +78,8 @@ class LevelModel:
         self._objects_state: tuple | None = None
         self._walls = self._wall_mask()
         self._maps: dict[tuple, list[int]] = {}
+        self._doors_of: Any = None
+        self._doors_carried: str | None = None
 
     def snapshot(self) -> tuple:
         u = self.u
@@ -179,32 +181,42 @@ class LevelModel:
         self._maps[(cell, blocked)] = dist
         return dist
 
+    def _doors(self) -> tuple[tuple[int, ...], list[tuple[tuple[int, int], tuple[int, ...]]]]:
+        """The cells of the locked doors the agent cannot open with what it carries, and per key that opens
+        some of them, its cell and the locked doors' cells without those (kept until objects change)."""
+        objects, u = self._objects(), self.u
+        carried = u.carrying.color if u.carrying is not None and u.carrying.type == "key" else None
+        if self._doors_of is not objects or self._doors_carried != carried:
+            width = u.grid.width
+            locked = [d for d in self.doors if d.is_locked and d.color != carried]
+            cells = blocked_of(locked, width)
+            colours = {d.color for d in locked}
+            keys = [
+                (at, tuple(sorted(i for d, i in zip(locked, cells, strict=True) if d.color != k.color)))
+                for k in self.movables
+                if k.type == "key" and k.color in colours and (at := self._cell(k)) is not None
+            ]
+            self._doors_state = (tuple(sorted(cells)), keys)
+            self._doors_of, self._doors_carried = objects, carried
+        return self._doors_state
+
     def _face(self, cell: tuple[int, int], at: tuple[int, int] | None = None) -> float:
         """Fewest actions (a lower bound) until the agent faces ``cell``: around the doors it cannot unlock
         with what it carries, or by fetching a key for one of them first. From cell ``at`` (any direction)
         instead of the agent's pose: without the keys."""
-        u = self.u
-        carried = u.carrying.color if u.carrying is not None and u.carrying.type == "key" else None
-        width = u.grid.width
-        locked = [d for d in self.doors if d.is_locked and d.color != carried]
-        blocked = tuple(sorted(blocked_of(locked, width)))
-        facing = self._facing(cell, blocked)
+        blocked, keys = self._doors()
+        facing, width = self._facing(cell, blocked), self.u.grid.width
         if at is not None:
             n = 4 * (at[0] + width * at[1])
             best = min(facing[n : n + 4])
             return NEVER if best >= FAR else best
         pose = self._pose()
         best = facing[pose]
-        colours = {d.color for d in locked}
-        for k in self.movables:  # or fetch a key first, then go through its doors
-            if k.type == "key" and k.color in colours and (key_at := self._cell(k)) is not None:
-                unlocked = tuple(
-                    i for d, i in zip(locked, blocked_of(locked, width), strict=True) if d.color != k.color
-                )
-                n = 4 * (key_at[0] + width * key_at[1])
-                onwards = max(min(self._facing(cell, tuple(sorted(unlocked)))[n : n + 4]) - 1, 1)
-                fetch = self._facing(key_at, blocked)[pose] + 1 + onwards
-                best = min(best, fetch + (1 if u.carrying is not None else 0))
+        for key_at, unlocked in keys:  # or fetch a key first, then go through its doors
+            n = 4 * (key_at[0] + width * key_at[1])
+            onwards = max(min(self._facing(cell, unlocked)[n : n + 4]) - 1, 1)
+            fetch = self._facing(key_at, blocked)[pose] + 1 + onwards
+            best = min(best, fetch + (1 if self.u.carrying is not None else 0))
         return NEVER if best >= FAR else best
 
     def _pose(self) -> int:
@@ -346,6 +358,10 @@ class BabyAIEpisode:
         self.atoms = tuple(dict.fromkeys([*atoms, *own]))
         self.reader = BabyAIFluents(self.atoms)
         self.reader.reset(self.level)
+        unresolved = getattr(
+            self.reader, "unresolved", None
+        )  # descriptions with relations that match nothing
+        self.unresolved = tuple(unresolved()) if unresolved is not None else ()
         self._model: LevelModel | None = None
         self._taken: list[int] = []
 
