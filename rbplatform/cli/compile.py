@@ -34,11 +34,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _compile(text: str, args: argparse.Namespace):
     from rbplatform.logic import DEFAULT_MAX_STATES, compile_dfa, parse
+    from rbplatform.logic.descriptors import split_atoms
 
     formula = parse(text)
     if args.domain is not None:
         args.domain.check(sorted(formula.atoms))
-    atoms = [a.strip() for a in args.atoms.split(",") if a.strip()] if args.atoms else None
+    atoms = split_atoms(args.atoms) if args.atoms else None
     start = time.perf_counter()
     dfa = compile_dfa(formula, atoms=atoms, max_states=args.max_states or DEFAULT_MAX_STATES)
     return dfa, time.perf_counter() - start

@@ -133,7 +133,9 @@ def _answer(args: argparse.Namespace) -> str:
 
 def _atoms(args: argparse.Namespace, traces, domain, oracle) -> list[str] | None:
     if args.atoms:
-        return [a.strip() for a in args.atoms.split(",") if a.strip()]
+        from rbplatform.logic.descriptors import split_atoms
+
+        return split_atoms(args.atoms)
     used = set().union(*(t.atoms for t in traces))
     for extra in (domain, oracle):
         if extra is not None:

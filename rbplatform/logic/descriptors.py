@@ -86,6 +86,22 @@ class DescriptorAtom:
         return f"{self.skill}[{','.join(map(str, self.args))}]"
 
 
+def split_atoms(text: str) -> list[str]:
+    """A comma-separated list of atoms, split only at commas outside brackets and parentheses, so that
+    descriptor atoms keep theirs: ``"a, put_next_to[key,box]"`` -> ``["a", "put_next_to[key,box]"]``."""
+    out, depth, start = [], 0, 0
+    for i, ch in enumerate(text):
+        if ch in "[(":
+            depth += 1
+        elif ch in "])":
+            depth -= 1
+        elif ch == "," and depth == 0:
+            out.append(text[start:i])
+            start = i + 1
+    out.append(text[start:])
+    return [a.strip() for a in out if a.strip()]
+
+
 def might_be_descriptor_atom(name: str) -> bool:
     """Whether ``name`` has the brackets or ``::`` of a descriptor atom (a cheap test before :func:`read`)."""
     return "[" in name or "::" in name

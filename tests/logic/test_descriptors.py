@@ -105,3 +105,33 @@ def test_the_comparators_geometry():
     assert not holds("isbetween", Point(0, 0), [Point(1, 1), Point(1, 1)])  # no segment
     with pytest.raises(RbpError, match="a number >= 0"):
         thresholds({"isnextto": "near"})
+
+
+def test_atom_lists_split_only_between_atoms():
+    from rbplatform.logic.descriptors import split_atoms
+
+    assert split_atoms(" a, put_next_to[key,box::isbetween(ball,ball)] ,agent::isnextto(door),") == [
+        "a",
+        "put_next_to[key,box::isbetween(ball,ball)]",
+        "agent::isnextto(door)",
+    ]
+
+
+def test_rbp_compile_takes_descriptor_atoms_in_its_alphabet(capsys):
+    from rbplatform.cli import main
+
+    code = main(
+        [
+            "compile",
+            "F at[key::isleftof(red_door)]",
+            "--atoms",
+            "at[key::isleftof(red_door)],put_next_to[key,box]",
+            "--format",
+            "json",
+        ]
+    )
+    assert code == 0
+    assert json.loads(capsys.readouterr().out)["atoms"] == [
+        "at[key::isleftof(red_door)]",
+        "put_next_to[key,box]",
+    ]

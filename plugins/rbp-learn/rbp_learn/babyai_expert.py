@@ -25,6 +25,7 @@ from typing import Any
 
 from rbplatform.errors import RbpError
 from rbplatform.learning import trace_line
+from rbplatform.logic.descriptors import split_atoms
 
 LEFT, RIGHT, FORWARD, TOGGLE = 0, 1, 2, 5
 DIR_TO_VEC = ((1, 0), (0, 1), (-1, 0), (0, -1))  # minigrid.core.constants.DIR_TO_VEC
@@ -127,7 +128,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--atoms", default=",".join(ATOMS), help="the fluents the monitor records")
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args(argv)
-    atoms = [a.strip() for a in args.atoms.split(",") if a.strip()]
+    atoms = split_atoms(args.atoms)
     try:
         lines, skipped = record(args.level, args.episodes, args.seed, atoms)
         args.out.write_text("".join(line + "\n" for line in lines))
