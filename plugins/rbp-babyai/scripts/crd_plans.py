@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         "levels": len(levels),
         "planned": sum(o["status"] == "done" for o in levels),
         "satisfied": sum(o["satisfied"] for o in levels),
-        "median_seconds": statistics.median(o["seconds"] for o in levels) if levels else None,
+        "median_seconds": round(statistics.median(o["seconds"] for o in levels), 3) if levels else None,
         "level": args.level,
         "source": "gold" if args.gold else args.translator,
     }
