@@ -163,9 +163,10 @@ def summarise(level_id: str, rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 def table(results: list[dict[str, Any]]) -> str:
     lines = [
-        "| level | levels | bot solves | planner succeeds on those | steps, median: planner / bot | "
+        "| level | levels | bot solves | planner succeeds on those | planner succeeds, all | "
+        "steps, median: planner / bot | "
         "planning ms per episode: median, p90, max | bot ms per episode, median |",
-        "|---|---:|---:|---:|---:|---:|---:|",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in results:
         pct = 100 * r["planner_on_bot_solved"] / max(r["bot_solved"], 1)
@@ -177,7 +178,8 @@ def table(results: list[dict[str, Any]]) -> str:
         lines.append(
             f"| {r['level'].removeprefix('BabyAI-').removesuffix('-v0')} | {r['levels']} | "
             f"{r['bot_solved']} | "
-            f"{r['planner_on_bot_solved']} ({pct:.1f} %) | {steps} | {r['plan_ms_median']:.1f}, "
+            f"{r['planner_on_bot_solved']} ({pct:.1f} %) | {r['planner_success']} | {steps} | "
+            f"{r['plan_ms_median']:.1f}, "
             f"{r['plan_ms_p90']:.1f}, {r['plan_ms_max']:.0f} | {r['bot_ms_median']:.1f} |"
         )
     solved = sum(r["bot_solved"] for r in results)
