@@ -204,11 +204,16 @@ def main() -> int:
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--max-nodes", type=int, default=50_000)
     parser.add_argument("--strategy", default="progressive", choices=("bfs", "astar", "progressive"))
+    parser.add_argument("--weight", type=float, default=2.0, help="as rbp plan's --weight")
     parser.add_argument("--json", help="write the per-level summaries here")
     args = parser.parse_args()
     _, hook = episode_hook("babyai")
     planner = Planner(
-        hook, [], [], render.plain_words, {"max_nodes": args.max_nodes, "strategy": args.strategy}
+        hook,
+        [],
+        [],
+        render.plain_words,
+        {"max_nodes": args.max_nodes, "strategy": args.strategy, "weight": args.weight},
     )
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     results = []
@@ -228,7 +233,7 @@ def main() -> int:
     print(
         f"\nMachine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, load average "
         f"{load[0]:.1f} at the end; seeds {seeds.start}..{seeds.stop - 1}, --max-nodes {args.max_nodes}, "
-        f"--strategy {args.strategy}."
+        f"--strategy {args.strategy}, --weight {args.weight:g}."
     )
     if args.json:
         with open(args.json, "w") as f:

@@ -56,6 +56,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="progressive",
         help="rbplatform.planning's search (default progressive: stage by stage along the automaton)",
     )
+    parser.add_argument(
+        "--weight",
+        type=float,
+        default=2.0,
+        metavar="W",
+        help="best-first searches order by g + W * h (default 2: much faster than 1 on big levels, plans a "
+        "little longer; 1 with --strategy astar gives shortest plans)",
+    )
     parser.add_argument("--json", action="store_true", help="one JSON object per episode, then the summary")
 
 
@@ -86,6 +94,7 @@ class Planner:
     def __init__(self, hook: Any, goal: list[str], bolts: list[str], describe: Any, options: dict[str, Any]):
         self.hook, self.goal, self.bolts, self.describe = hook, goal, bolts, describe
         self.max_nodes, self.strategy = options["max_nodes"], options["strategy"]
+        self.weight = options.get("weight", 2.0)
 
     @classmethod
     def of(cls, env_plugin: str | None, args: argparse.Namespace) -> Planner:
@@ -110,7 +119,8 @@ class Planner:
             if vocabulary is not None:
                 vocabulary.check(list(dfa.atoms))
         describe = vocabulary.describe if vocabulary is not None else render.plain_words
-        return cls(hook, goal, bolts, describe, {"max_nodes": args.max_nodes, "strategy": args.strategy})
+        options = {"max_nodes": args.max_nodes, "strategy": args.strategy, "weight": args.weight}
+        return cls(hook, goal, bolts, describe, options)
 
     def episode(self, env_id: str, seed: int) -> dict[str, Any]:
         """Plan, execute and check one episode: its row."""
@@ -123,7 +133,9 @@ class Planner:
         goal_formulas = (self.goal or [episode.mission]) + self.bolts
         ends = _dfa(episode.mission) if episode.mission is not None else None
         goal = [_dfa(f) for f in goal_formulas]
-        done = follow(episode, goal, ends=ends, max_nodes=self.max_nodes, strategy=self.strategy)
+        done = follow(
+            episode, goal, ends=ends, max_nodes=self.max_nodes, strategy=self.strategy, weight=self.weight
+        )
         row: dict[str, Any] = {"seed": seed, "mission": episode.mission_text, "goal": goal_formulas}
         row.update(done.as_dict())
         if done.unresolved:

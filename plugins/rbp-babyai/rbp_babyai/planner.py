@@ -78,6 +78,7 @@ class LevelModel:
         self._objects_state: tuple | None = None
         self._walls = self._wall_mask()
         self._maps: dict[tuple, list[int]] = {}
+        self._faces: dict[tuple, list[int]] = {}
         self._doors_of: Any = None
         self._doors_carried: str | None = None
 
@@ -205,18 +206,22 @@ class LevelModel:
         with what it carries, or by fetching a key for one of them first. From cell ``at`` (any direction)
         instead of the agent's pose: without the keys."""
         blocked, keys = self._doors()
-        facing, width = self._facing(cell, blocked), self.u.grid.width
+        width = self.u.grid.width
         if at is not None:
             n = 4 * (at[0] + width * at[1])
-            best = min(facing[n : n + 4])
+            best = min(self._facing(cell, blocked)[n : n + 4])
             return NEVER if best >= FAR else best
-        pose = self._pose()
-        best = facing[pose]
-        for key_at, unlocked in keys:  # or fetch a key first, then go through its doors
-            n = 4 * (key_at[0] + width * key_at[1])
-            onwards = max(min(self._facing(cell, unlocked)[n : n + 4]) - 1, 1)
-            fetch = self._facing(key_at, blocked)[pose] + 1 + onwards
-            best = min(best, fetch + (1 if self.u.carrying is not None else 0))
+        carrying = self.u.carrying is not None
+        index = (cell, blocked, tuple(keys), carrying)
+        faces = self._faces.get(index)
+        if faces is None:  # per pose: straight there, or through the doors of a key fetched first
+            faces = self._facing(cell, blocked)
+            for key_at, unlocked in keys:
+                n = 4 * (key_at[0] + width * key_at[1])
+                extra = 1 + max(min(self._facing(cell, unlocked)[n : n + 4]) - 1, 1) + carrying
+                faces = [min(a, b + extra) for a, b in zip(faces, self._facing(key_at, blocked), strict=True)]
+            self._faces[index] = faces
+        best = faces[self._pose()]
         return NEVER if best >= FAR else best
 
     def _pose(self) -> int:
