@@ -416,7 +416,7 @@ class _Run:
         return not frontier
 
     def full(self, q0: tuple[int, ...], strategy: str, weight: float) -> Search:
-        self.closest = (self.autos.distance(q0), q0)
+        self.closest = min(self.closest, (self.autos.distance(q0), q0))  # a progressive run's stages count
         if not self.has_ends and self.autos.accepting(q0, slice(0, self.n_goal)):
             return Search(Plan((), (), 0), 0, True)
         found = self._search(q0, strategy, weight, None)
