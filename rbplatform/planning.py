@@ -371,7 +371,7 @@ class _Run:
             frontier = [(0.0, 0, next(counter), root, q0, (), ())]
             pop = lambda: heapq.heappop(frontier)[3:]  # noqa: E731
             push = None
-        seen = {(model.key(), q0)}
+        seen = {(model.key(), q0): 0}  # the fewest actions found to each node (best first may find better)
         while frontier and self.expanded < self.max_nodes:
             snapshot, q, actions, trail = pop()
             if self.max_depth is not None and depth0 + len(actions) >= self.max_depth:
@@ -395,9 +395,9 @@ class _Run:
                     if d > stage:
                         continue
                 node = (model.key(), q2)
-                if node in seen:
+                if seen.get(node, 1 << 30) <= len(path):
                     continue
-                seen.add(node)
+                seen[node] = len(path)
                 if push is not None:
                     push((model.snapshot(), q2, path, tail))
                     continue
