@@ -29,12 +29,10 @@ from dataclasses import dataclass
 
 from rbplatform.logic import Formula, parse
 from rbplatform.translate import TranslationError
-from rbplatform.vocabulary import ObjectDescription, ObjectVocabulary, Vocabulary
+from rbplatform.vocabulary import ObjectDescription, ObjectVocabulary, Relation, Vocabulary
 
 ARTICLES = frozenset({"the", "a", "an"})
 NUMBERS = {"one": "1", "two": "2", "three": "3", "four": "4", "five": "5", "six": "6", "seven": "7"}
-ATOM = re.compile(r"\b[a-z][a-z0-9_]*\b")
-RESERVED = frozenset({"true", "false"})
 
 
 @dataclass(frozen=True)
@@ -137,35 +135,138 @@ def _location_phrases(vocabulary: ObjectVocabulary) -> list[tuple[list[str], str
     return sorted(phrases, key=lambda p: -len(p[0]))
 
 
+# spatial relations after an object, for domains with comparators: "the key to the left of the red door"
+RELATION_MARKERS: tuple[tuple[tuple[str, ...], str], ...] = tuple(
+    sorted(
+        (
+            *(
+                (tuple(f"{p} the {side} of".split()), f"is{side}of")
+                for p in ("to", "on")
+                for side in ("left", "right")
+            ),
+            ((("left", "of")), "isleftof"),
+            ((("right", "of")), "isrightof"),
+            (("in", "front", "of"), "isinfrontof"),
+            (("behind",), "isbehind"),
+            (("in", "back", "of"), "isbehind"),
+            (("above",), "isabove"),
+            (("over",), "isabove"),
+            (("below",), "isbelow"),
+            (("under",), "isbelow"),
+            (("beneath",), "isbelow"),
+            (("underneath",), "isbelow"),
+            (("between",), "isbetween"),
+            (("in", "between"), "isbetween"),
+        ),
+        key=lambda m: -len(m[0]),
+    )
+)
+INTRODUCERS = (("that", "is"), ("which", "is"), ("located",), ("that", "is", "located"))
+
+
+def _singular(word: str, vocabulary: ObjectVocabulary) -> str:
+    for ending in ("es", "s"):
+        if word.endswith(ending) and word[: -len(ending)] in vocabulary.types:
+            return word[: -len(ending)]
+    return word
+
+
+def _object_at(
+    words: list[str], i: int, vocabulary: ObjectVocabulary, locations, landmark: bool = False
+) -> tuple | None:
+    """The object description whose type word is ``words[i]``: (start, end, description, unknown) with its
+    article, colour, location and, in a domain with comparators, its spatial relations (a ``landmark``'s
+    article and count were read by the relation)."""
+    singular = _singular(words[i], vocabulary)
+    if singular not in vocabulary.types:
+        return None
+    start, color = i, None
+    if i > 0 and words[i - 1] in vocabulary.colors:
+        start, color = i - 1, words[i - 1]
+    unknown = (
+        not landmark and start >= 2 and words[start - 2] in ARTICLES and words[start - 1] not in ARTICLES
+    )
+    if unknown:  # "the big ball": a word between the article and the object the domain cannot place
+        start -= 1
+    if not landmark and start > 0 and words[start - 1] in ARTICLES:
+        start -= 1
+    end, loc = i + 1, None
+    for phrase, where in locations:
+        after = words[i + 1 + len(phrase) : i + 2 + len(phrase)]
+        if (
+            words[i + 1 : i + 1 + len(phrase)] == phrase
+            and not (where == "behind" and len(phrase) == 1)
+            and not (after == ["of"] and phrase[-1] != "you")  # "in front of the box": a relation
+        ):
+            end, loc = i + 1 + len(phrase), where
+            break
+    desc = ObjectDescription(singular, color, loc)
+    while vocabulary.comparators:
+        found = _relation_at(words, end, vocabulary, locations)
+        if found is None:
+            break
+        relation, end, inner_unknown = found
+        desc = ObjectDescription(desc.type, desc.color, desc.loc, (*desc.where, relation))
+        unknown = unknown or inner_unknown
+    return start, end, desc, unknown
+
+
+def _relation_at(words: list[str], k: int, vocabulary: ObjectVocabulary, locations) -> tuple | None:
+    """A relation starting at ``words[k]`` ("to the left of the red door"), its end and whether a landmark
+    has a word the domain cannot place; None if there is none."""
+    for intro in INTRODUCERS:
+        if tuple(words[k : k + len(intro)]) == intro:
+            k += len(intro)
+            break
+    marker = next((m for m in RELATION_MARKERS if tuple(words[k : k + len(m[0])]) == m[0]), None)
+    if marker is None or marker[1] not in vocabulary.comparators:
+        return None
+    comparator, k = marker[1], k + len(marker[0])
+    count = k + (words[k : k + 1] == ["the"])
+    if comparator == "isbetween" and words[count : count + 1] == ["2"]:
+        pair = _landmark(words, count + 1, vocabulary, locations)  # "between the two balls", "two balls"
+        if pair is None:
+            return None
+        _, end, desc, unknown = pair
+        return Relation(comparator, (desc, desc)), end, unknown
+    first = _landmark(words, k, vocabulary, locations)
+    if first is None:
+        return None
+    if comparator != "isbetween":
+        return Relation(comparator, (first[2],)), first[1], first[3]
+    if words[first[1] : first[1] + 1] != ["and"]:
+        return None
+    second = _landmark(words, first[1] + 1, vocabulary, locations)
+    if second is None:
+        return None
+    return Relation(comparator, (first[2], second[2])), second[1], first[3] or second[3]
+
+
+def _landmark(words: list[str], k: int, vocabulary: ObjectVocabulary, locations) -> tuple | None:
+    """The object phrase starting at ``words[k]`` (an article, a colour, its type word)."""
+    j = k + (k < len(words) and words[k] in ARTICLES)
+    j += j < len(words) and words[j] in vocabulary.colors
+    return _object_at(words, j, vocabulary, locations, landmark=True) if j < len(words) else None
+
+
 def _objects(text: str, vocabulary: ObjectVocabulary) -> list[Referent]:
     tokens = _tokens(text)
     words = [w for w, _, _ in tokens]
     locations = _location_phrases(vocabulary)
     found = []
-    for i, word in enumerate(words):
-        singular = next((word[: -len(e)] for e in ("es", "s") if word.endswith(e) and word[: -len(e)]
-                         in vocabulary.types), word)  # fmt: skip
-        if singular not in vocabulary.types:
+    i = 0
+    while i < len(words):
+        match = _object_at(words, i, vocabulary, locations)
+        if match is None:
+            i += 1
             continue
-        start, color = i, None
-        if i > 0 and words[i - 1] in vocabulary.colors:
-            start, color = i - 1, words[i - 1]
-        unknown = start >= 2 and words[start - 2] in ARTICLES and words[start - 1] not in ARTICLES
-        if unknown:  # "the big ball": a word between the article and the object the domain cannot place
-            start -= 1
-        if start > 0 and words[start - 1] in ARTICLES:
-            start -= 1
-        end, loc = i + 1, None
-        for phrase, where in locations:
-            if words[i + 1 : i + 1 + len(phrase)] == phrase and not (where == "behind" and len(phrase) == 1):
-                end, loc = i + 1 + len(phrase), where
-                break
-        token = ObjectDescription(singular, color, loc).token
+        start, end, desc, unknown = match
         first, last = tokens[start][1], tokens[end - 1][2]
         if unknown:
-            found.append(Referent(first, last, text[first:last], None, "object", 0.0, (token,)))
+            found.append(Referent(first, last, text[first:last], None, "object", 0.0, (desc.token,)))
         else:
-            found.append(Referent(first, last, text[first:last], token, "object"))
+            found.append(Referent(first, last, text[first:last], desc.token, "object"))
+        i = max(end, i + 1)
     return found
 
 
@@ -198,13 +299,32 @@ def unresolved_error(text: str, referent: Referent, vocabulary: Vocabulary) -> T
 
 
 def _rename(formula: Formula, rename) -> Formula:
-    return parse(ATOM.sub(lambda m: m.group() if m.group() in RESERVED else rename(m.group()), str(formula)))
+    """``formula`` with each atom renamed (whole atoms only: ``at_box`` is not inside ``at_box_left``, nor
+    ``red_door`` inside ``at[key::isleftof(red_door)]``)."""
+    if not formula.atoms:
+        return formula
+    names = "|".join(re.escape(a) for a in sorted(formula.atoms, key=len, reverse=True))
+    pattern = re.compile(rf"(?<![a-z0-9_])(?:{names})(?![a-z0-9_])")
+    return parse(pattern.sub(lambda m: rename(m.group()), str(formula)))
 
 
-def lower(formula: Formula, lifted: Lifted) -> Formula:
-    """A lifted formula's placeholders replaced by what they stand for (objects inside atoms)."""
+def lower(formula: Formula, lifted: Lifted, vocabulary: Vocabulary | None = None) -> Formula:
+    """A lifted formula's placeholders replaced by what they stand for (objects inside atoms; with the
+    object ``vocabulary``, an object with relations makes a descriptor atom: ``at_a`` -> ``at[key::...]``)."""
     if lifted.kind == "atom":
         return _rename(formula, lambda atom: lifted.placeholders.get(atom, atom))
+    if isinstance(vocabulary, ObjectVocabulary):
+        lifted_domain = placeholder_vocabulary(lifted, vocabulary)
+
+        def back(atom: str) -> str:
+            parsed = lifted_domain.parse(atom)
+            if parsed is None:
+                return atom
+            predicate, letters = parsed
+            objects = [vocabulary.description(lifted.placeholders.get(o.type, "")) for o in letters]
+            return atom if None in objects else vocabulary.atom(predicate, *objects)
+
+        return _rename(formula, back)
     return _rename(
         formula, lambda atom: "_".join(lifted.placeholders.get(part, part) for part in atom.split("_"))
     )

@@ -227,6 +227,13 @@ class ObjectVocabulary(Vocabulary):
             return ObjectDescription(parts[0], color, loc)
         return None
 
+    def description(self, token: str) -> ObjectDescription | None:
+        """The description a token spells, relations included (``key::isleftof(red_door)``), or None."""
+        if "::" not in token:
+            return self.parse_description(token)
+        parsed = self._parse_descriptor_atom(token)
+        return parsed[1][0] if parsed is not None else None
+
     def parse(self, atom: str) -> tuple[str, tuple[ObjectDescription, ...]] | None:
         """``atom`` as (predicate, object descriptions) by the first template that reads it, else None.
 

@@ -112,3 +112,50 @@ def test_words_that_fit_several_groundings_or_none_are_unresolved_not_guessed(ba
     assert big.text == "go to the big red box and A" and big.unresolved[0].alternatives == ("red_box",)
     assert "the closest object: red_box" in str(unresolved_error(big.text, big.unresolved[0], babyai))
     assert not lift("go to the red box", babyai).unresolved
+
+
+@pytest.mark.parametrize(
+    ("sentence", "lifted", "objects"),
+    [
+        (
+            "pick up the key to the left of the red door and put it next to the box between the two balls",
+            "pick up A and put it next to B",
+            ["key::isleftof(red_door)", "box::isbetween(ball,ball)"],
+        ),
+        (
+            "go to the ball to the left of the box behind the red key",
+            "go to A",
+            ["ball::isleftof(box::isbehind(red_key))"],
+        ),
+        ("go to the box that is below the red ball", "go to A", ["box::isbelow(red_ball)"]),
+        (
+            "pick up the green ball between the box and the key",
+            "pick up A",
+            ["green_ball::isbetween(box,key)"],
+        ),
+        (
+            "go to the ball in front of you, then the box in front of the door",
+            "go to A, then B",
+            ["ball_front", "box::isinfrontof(door)"],
+        ),
+    ],
+)
+def test_a_referent_takes_its_spatial_relations_along(babyai, sentence, lifted, objects):
+    out = lift(sentence, babyai)
+    assert (out.text, list(out.placeholders.values())) == (lifted, objects)
+
+
+def test_a_lifted_formula_over_related_objects_lowers_to_descriptor_atoms(babyai):
+    out = lift(
+        "pick up the key to the left of the red door, then put it next to the box between two balls", babyai
+    )
+    assert out.placeholders == {"a": "key::isleftof(red_door)", "b": "box::isbetween(ball,ball)"}
+    lowered = lower(parse("F(picked_up_a & X F put_a_next_to_b)"), out, babyai)
+    assert str(lowered) == (
+        "F(picked_up[key::isleftof(red_door)]"
+        " & X F put_next_to[key::isleftof(red_door),box::isbetween(ball,ball)])"
+    )
+    gold = parse("F at[key::isleftof(red_door)] & G !at_box")
+    assert str(
+        lift_formula(gold, lift("go to the key left of the red door and avoid the box", babyai), babyai)
+    ) == ("F at_a & G !at_b")

@@ -215,7 +215,7 @@ class LLMTranslator:
         try:
             formula = self._ask(sample, first, domain)
             sample.stage1 = str(formula)
-            sample.formula = lower(formula, lifted)
+            sample.formula = lower(formula, lifted, vocabulary)
             vocabulary.check(sorted(sample.formula.atoms))
         except _Refused:
             sample.refused = True
