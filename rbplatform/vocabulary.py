@@ -35,11 +35,17 @@ SPATIAL = "spatial"
 class UnknownAtomError(RbpError):
     """A proposition that the domain cannot ground."""
 
-    def __init__(self, atom: str, suggestions: Iterable[str] = (), domain: str = "the domain"):
+    def __init__(
+        self,
+        atom: str,
+        suggestions: Iterable[str] = (),
+        domain: str = "the domain",
+        reason: str | None = None,
+    ):
         self.atom = atom
         self.suggestions = tuple(suggestions)
         hint = f"; did you mean {', '.join(self.suggestions)}?" if self.suggestions else ""
-        super().__init__(f"unknown fluent {atom!r} in {domain}{hint}")
+        super().__init__(f"unknown fluent {atom!r} in {domain}" + (f": {reason}" if reason else hint))
 
 
 def words_of(atom: str) -> str:
@@ -108,7 +114,12 @@ class Vocabulary:
         """Raise :class:`UnknownAtomError` for the first atom not in the domain."""
         for atom in atoms:
             if atom not in self:
-                raise UnknownAtomError(atom, self.suggest(atom), self.name)
+                reason = self.unreadable(atom)
+                raise UnknownAtomError(atom, () if reason else self.suggest(atom), self.name, reason)
+
+    def unreadable(self, atom: str) -> str | None:
+        """Why ``atom`` names nothing here, when more can be said than "unknown" (object domains)."""
+        return None
 
 
 @dataclass(frozen=True)
@@ -248,6 +259,41 @@ class ObjectVocabulary(Vocabulary):
                 return predicate, objects
         return None
 
+    def unreadable(self, atom: str) -> str | None:
+        """Why the descriptor atom ``atom`` names nothing in this domain (the first part it cannot read), or
+        None for an atom it reads or one that is no descriptor atom."""
+        from rbplatform.logic.parser import FormulaSyntaxError
+
+        try:
+            parsed = read_descriptor_atom(atom)
+        except FormulaSyntaxError as exc:
+            return exc.problem
+        if parsed is None or self.parse(atom) is not None:
+            return None
+        if not self.comparators:
+            return f"{self.name} has no spatial comparators, so no descriptor atoms"
+        if parsed.skill is not None:
+            template = self.templates.get(parsed.skill)
+            if template is None:
+                known = ", ".join(self.templates)
+                return f"{parsed.skill!r} is not a predicate of {self.name} (predicates: {known})"
+            slots = len(_SLOT.findall(template))
+            if slots != len(parsed.args):
+                return f"{parsed.skill} takes {slots} description(s), not {len(parsed.args)}"
+        for descriptor in parsed.args:
+            for word in descriptor.words:
+                if word == self.agent:
+                    continue
+                if self.parse_description(word) is None:
+                    return (
+                        f"{word!r} is not an object of {self.name} "
+                        f"([colour_]type[_location]; types: {', '.join(self.types)})"
+                    )
+        if any(d.head == self.agent for d in parsed.args) and parsed.skill is not None:
+            return f"{self.agent!r} is the agent: a spatial atom's subject or a referent, no skill's argument"
+        unknown = {c.comparator for d in parsed.args for c in _constraints(d)} - set(self.comparators)
+        return f"{self.name} has no comparator {', '.join(sorted(unknown))}" if unknown else None
+
     def _parse_descriptor_atom(self, atom: str) -> tuple[str, tuple[ObjectDescription, ...]] | None:
         from rbplatform.logic.parser import FormulaSyntaxError
 
@@ -330,6 +376,13 @@ class ObjectVocabulary(Vocabulary):
 
 
 _SLOT = re.compile(r"\{(\d)\}")
+
+
+def _constraints(descriptor: Descriptor):
+    for c in descriptor.constraints:
+        yield c
+        for arg in c.args:
+            yield from _constraints(arg)
 
 
 def _fill(template: str, atom: str, read: Callable[[str], ObjectDescription | None]):

@@ -78,7 +78,8 @@ def parse_atom(atom: str) -> Atom:
     """Parse ``atom``; raise :class:`UnknownAtomError` (with the nearest valid atoms) if it is not one."""
     parsed = VOCABULARY.parse(atom)
     if parsed is None:
-        raise UnknownAtomError(atom, suggestions(atom), VOCABULARY.name)
+        reason = VOCABULARY.unreadable(atom)
+        raise UnknownAtomError(atom, () if reason else suggestions(atom), VOCABULARY.name, reason)
     return Atom(atom, *parsed)
 
 

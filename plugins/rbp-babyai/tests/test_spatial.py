@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import re
 
 import gymnasium as gym
 import minigrid  # noqa: F401
@@ -232,3 +233,19 @@ def test_the_planner_takes_the_key_the_descriptor_names(side, key):
     env = room(**LAYOUT)
     trace = [set(step) for step in _trace(env, atoms, found.actions)]
     assert evaluate(parse(goal), trace) and env.carrying is env.named[key]
+
+
+@pytest.mark.parametrize(
+    ("atom", "reason"),
+    [
+        ("at[hat::isleftof(box)]", "'hat' is not an object of babyai"),
+        ("flies[key]", "'flies' is not a predicate of babyai (predicates: at, carrying"),
+        ("put_next_to[key]", "put_next_to takes 2 description(s), not 1"),
+        ("at[agent]", "'agent' is the agent"),
+    ],
+)
+def test_an_unknown_descriptor_atom_says_which_part_is_unknown(atom, reason):
+    from rbplatform.vocabulary import UnknownAtomError
+
+    with pytest.raises(UnknownAtomError, match=re.escape(reason)):
+        BabyAIFluents([atom])
