@@ -204,12 +204,12 @@ class LevelModel:
     def _face(self, cell: tuple[int, int], at: tuple[int, int] | None = None) -> float:
         """Fewest actions (a lower bound) until the agent faces ``cell``: around the doors it cannot unlock
         with what it carries, or by fetching a key for one of them first. From cell ``at`` (any direction)
-        instead of the agent's pose: without the keys."""
+        instead of the agent's pose, through every door (keys not counted)."""
         blocked, keys = self._doors()
         width = self.u.grid.width
-        if at is not None:
+        if at is not None:  # through every door: whatever keys it takes are not counted
             n = 4 * (at[0] + width * at[1])
-            best = min(self._facing(cell, blocked)[n : n + 4])
+            best = min(self._facing(cell)[n : n + 4])
             return NEVER if best >= FAR else best
         carrying = self.u.carrying is not None
         index = (cell, blocked, tuple(keys), carrying)
@@ -222,6 +222,8 @@ class LevelModel:
                 faces = [min(a, b + extra) for a, b in zip(faces, self._facing(key_at, blocked), strict=True)]
             self._faces[index] = faces
         best = faces[self._pose()]
+        if best >= FAR and blocked:  # behind doors whose keys are out of reach too (in a box, behind locks)
+            best = self._facing(cell)[self._pose()]
         return NEVER if best >= FAR else best
 
     def _pose(self) -> int:
