@@ -275,7 +275,7 @@ class LevelModel:
                 and cell is not None
             ):
                 best = min(best, drop + self._reach(k) + 1 + max(self._face(cell, at) - 1, 1) + 1)
-        return best
+        return best if best < NEVER else self._reach(o) + 1  # its key elsewhere (in a box): not counted
 
     def _put(self, moved: Sequence[Any], fixed: Sequence[Any]) -> float:
         """Fewest actions (a lower bound) until a ``moved`` object is dropped next to a ``fixed`` one."""
