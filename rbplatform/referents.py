@@ -27,6 +27,7 @@ import string
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from rbplatform import spatial
 from rbplatform.logic import Formula, parse
 from rbplatform.translate import TranslationError
 from rbplatform.vocabulary import ObjectDescription, ObjectVocabulary, Relation, Vocabulary
@@ -138,30 +139,11 @@ def _location_phrases(vocabulary: ObjectVocabulary) -> list[tuple[list[str], str
 # spatial relations after an object, for domains with comparators: "the key to the left of the red door"
 RELATION_MARKERS: tuple[tuple[tuple[str, ...], str], ...] = tuple(
     sorted(
-        (
-            *(
-                (tuple(f"{p} the {side} of".split()), f"is{side}of")
-                for p in ("to", "on")
-                for side in ("left", "right")
-            ),
-            ((("left", "of")), "isleftof"),
-            ((("right", "of")), "isrightof"),
-            (("in", "front", "of"), "isinfrontof"),
-            (("behind",), "isbehind"),
-            (("in", "back", "of"), "isbehind"),
-            (("above",), "isabove"),
-            (("over",), "isabove"),
-            (("below",), "isbelow"),
-            (("under",), "isbelow"),
-            (("beneath",), "isbelow"),
-            (("underneath",), "isbelow"),
-            (("between",), "isbetween"),
-            (("in", "between"), "isbetween"),
-        ),
+        ((tuple(p.split()), comparator) for comparator, phrases in spatial.PHRASES.items() for p in phrases),
         key=lambda m: -len(m[0]),
     )
 )
-INTRODUCERS = (("that", "is"), ("which", "is"), ("located",), ("that", "is", "located"))
+INTRODUCERS = tuple(tuple(p.split()) for p in spatial.INTRODUCERS)
 
 
 def _singular(word: str, vocabulary: ObjectVocabulary) -> str:

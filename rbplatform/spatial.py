@@ -58,6 +58,27 @@ ENGLISH: dict[str, str] = {
 }
 
 
+# how English says each comparator before its referents, for translators; "next to" is left out: it is as
+# often a state of the domain (BabyAI's next_to) as a referent's relation, and each translator reads it so
+PHRASES: dict[str, tuple[str, ...]] = {
+    "isleftof": ("to the left of", "on the left of", "to the left side of", "on the left side of", "left of"),
+    "isrightof": (
+        "to the right of",
+        "on the right of",
+        "to the right side of",
+        "on the right side of",
+        "right of",
+    ),
+    "isinfrontof": ("in front of", "just in front of"),
+    "isbehind": ("behind", "in back of", "at the back of", "just behind"),
+    "isabove": ("above", "over"),
+    "isbelow": ("below", "under", "beneath", "underneath"),
+    "isbetween": ("between", "in between"),
+}
+# words that may come between a thing and the relation describing it ("the box that is behind the ball")
+INTRODUCERS: tuple[str, ...] = ("that is located", "which is located", "that is", "which is", "located")
+
+
 class Point(NamedTuple):
     """A position in the viewer's frame: ``forward`` away from the viewer, ``left``, ``up``."""
 

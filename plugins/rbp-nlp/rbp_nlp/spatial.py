@@ -22,32 +22,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from rbp_nlp.syntax import Parse
+from rbplatform.spatial import INTRODUCERS as SPATIAL_INTRODUCERS
+from rbplatform.spatial import PHRASES
 
-# marker word sequences -> comparator; the longest match at a position wins
+# marker word sequences -> comparator (rbplatform.spatial.PHRASES); the longest match at a position wins
 MARKERS: dict[tuple[str, ...], str] = {
-    **{
-        tuple(m.split()): "isleftof"
-        for m in ("to the left of", "on the left of", "to the left side of", "on the left side of", "left of")
-    },
-    **{
-        tuple(m.split()): "isrightof"
-        for m in (
-            "to the right of",
-            "on the right of",
-            "to the right side of",
-            "on the right side of",
-            "right of",
-        )
-    },
-    **{tuple(m.split()): "isinfrontof" for m in ("in front of", "just in front of")},
-    **{tuple(m.split()): "isbehind" for m in ("behind", "in back of", "at the back of", "just behind")},
-    **{tuple(m.split()): "isabove" for m in ("above", "over")},
-    **{tuple(m.split()): "isbelow" for m in ("below", "under", "beneath", "underneath")},
-    **{tuple(m.split()): "isbetween" for m in ("between", "in between")},
+    tuple(phrase.split()): comparator for comparator, phrases in PHRASES.items() for phrase in phrases
 }
 # words between a subject and its marker that only introduce it ("the box that is behind the ball")
 INTRODUCERS = frozenset(
-    {"that", "which", "is", "are", "located", "lying", "sitting", "standing", "placed", "'s"}
+    {w for phrase in SPATIAL_INTRODUCERS for w in phrase.split()}
+    | {"are", "lying", "sitting", "standing", "'s"}
 )
 NOUNS = frozenset({"NOUN", "PROPN"})
 PREMODIFIERS = frozenset({"DET", "ADJ", "NUM", "PRON"})  # PRON: "your"; a landmark pronoun is its head
@@ -55,7 +40,7 @@ AGENT_WORDS = frozenset({"you", "yourself", "me", "agent", "robot"})
 
 
 @dataclass
-class Relation:
+class SpatialPhrase:
     """A marker found in the words: the subject's and landmarks' word ids, the words it consumes."""
 
     comparator: str
@@ -65,11 +50,11 @@ class Relation:
     spans: list[list[int]]  # each landmark's words before its head
 
 
-def find_relations(parse: Parse) -> list[Relation]:
+def find_relations(parse: Parse) -> list[SpatialPhrase]:
     """The spatial relations of ``parse``, in text order."""
     words = parse.words
     n = len(parse)
-    out: list[Relation] = []
+    out: list[SpatialPhrase] = []
     i = 1
     while i <= n:
         match = _marker_at(parse, i)
@@ -97,7 +82,7 @@ def find_relations(parse: Parse) -> list[Relation]:
                 landmarks.append(second[0])
                 spans.append(second[1])
                 consumed.append(head + 1)
-        out.append(Relation(comparator, subject, landmarks, consumed, spans))
+        out.append(SpatialPhrase(comparator, subject, landmarks, consumed, spans))
         i = landmarks[-1] + 1
     return out
 
@@ -137,7 +122,7 @@ def _landmark_after(parse: Parse, k: int) -> tuple[int, list[int]] | None:
     return None
 
 
-def attach(parse: Parse, relations: list[Relation], predicates: set[int]) -> None:
+def attach(parse: Parse, relations: list[SpatialPhrase], predicates: set[int]) -> None:
     """Rewire ``parse`` for ``relations`` (see the module doc); ``predicates`` are the clauses' verbs.
 
     A relation whose rewiring would make the tree cyclic is left out (its words keep the parser's heads).

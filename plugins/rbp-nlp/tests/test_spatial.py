@@ -38,7 +38,10 @@ CRD = [
     # where the agent itself goes: a spatial atom, for bolts
     ("never go between the two doors", "G !agent::isbetween(door,door)"),
     ("stay between the two boxes until you pick up the key", "agent::isbetween(box,box) U picked_up_key"),
-    ("go to the red ball and never pass between the two doors", "F at_red_ball & G !agent::isbetween(door,door)"),
+    (
+        "go to the red ball and never pass between the two doors",
+        "F at_red_ball & G !agent::isbetween(door,door)",
+    ),
 ]
 
 
