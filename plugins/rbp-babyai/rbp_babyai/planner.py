@@ -182,9 +182,12 @@ class LevelModel:
         self._maps[(cell, blocked)] = dist
         return dist
 
-    def _doors(self) -> tuple[tuple[int, ...], list[tuple[tuple[int, int], tuple[int, ...]]]]:
-        """The cells of the locked doors the agent cannot open with what it carries, and per key that opens
-        some of them, its cell and the locked doors' cells without those (kept until objects change)."""
+    def _doors(
+        self,
+    ) -> tuple[tuple[int, ...], list[tuple[tuple[int, int], tuple[int, ...]]], tuple[int, ...]]:
+        """The cells of the locked doors the agent cannot open with what it carries; per key that opens
+        some of them, its cell and the locked doors' cells without those; the cells of the locked doors no
+        reachable key opens (:meth:`_sealed`). Kept until objects change."""
         objects, u = self._objects(), self.u
         carried = u.carrying.color if u.carrying is not None and u.carrying.type == "key" else None
         if self._doors_of is not objects or self._doors_carried != carried:
@@ -197,19 +200,51 @@ class LevelModel:
                 for k in self.movables
                 if k.type == "key" and k.color in colours and (at := self._cell(k)) is not None
             ]
-            self._doors_state = (tuple(sorted(cells)), keys)
+            self._doors_state = (tuple(sorted(cells)), keys, self._sealed(locked, cells))
             self._doors_of, self._doors_carried = objects, carried
         return self._doors_state
+
+    def _sealed(self, locked: list[Any], cells: list[int]) -> tuple[int, ...]:
+        """The cells of the locked doors that no key the agent can ever reach opens: from the cells it can
+        walk to, every key there (or in a box there) opens its doors, which lets it reach more, until none
+        opens another. Objects only move when carried, so nothing behind these doors can ever be reached."""
+        u = self.u
+        width, height, walls = u.grid.width, u.grid.height, self._walls
+        shut = dict(zip(cells, locked, strict=True))
+        keys = [(k.color, self._cell(k) or self._cell(self.container.get(id(k), k))) for k in self.objects]
+        keys = [(c, at) for (c, at), k in zip(keys, self.objects, strict=True) if k.type == "key" and at]
+        start = int(u.agent_pos[0]) + width * int(u.agent_pos[1])
+        while shut:
+            seen, todo = {start}, [start]
+            while todo:
+                i = todo.pop()
+                x, y = i % width, i // width
+                for j, ok in (
+                    (i + 1, x + 1 < width),
+                    (i - 1, x > 0),
+                    (i + width, y + 1 < height),
+                    (i - width, y > 0),
+                ):
+                    if ok and j not in seen and not walls[j] and j not in shut:
+                        seen.add(j)
+                        todo.append(j)
+            colours = {c for c, (x, y) in keys if x + width * y in seen}
+            opened = [i for i, d in shut.items() if d.color in colours]
+            if not opened:
+                break
+            for i in opened:
+                del shut[i]
+        return tuple(sorted(shut))
 
     def _face(self, cell: tuple[int, int], at: tuple[int, int] | None = None) -> float:
         """Fewest actions (a lower bound) until the agent faces ``cell``: around the doors it cannot unlock
         with what it carries, or by fetching a key for one of them first. From cell ``at`` (any direction)
         instead of the agent's pose, through every door (keys not counted)."""
-        blocked, keys = self._doors()
+        blocked, keys, sealed = self._doors()
         width = self.u.grid.width
-        if at is not None:  # through every door: whatever keys it takes are not counted
+        if at is not None:  # through every door a key can open: whatever keys it takes are not counted
             n = 4 * (at[0] + width * at[1])
-            best = min(self._facing(cell)[n : n + 4])
+            best = min(self._facing(cell, sealed)[n : n + 4])
             return NEVER if best >= FAR else best
         carrying = self.u.carrying is not None
         index = (cell, blocked, tuple(keys), carrying)
@@ -222,8 +257,8 @@ class LevelModel:
                 faces = [min(a, b + extra) for a, b in zip(faces, self._facing(key_at, blocked), strict=True)]
             self._faces[index] = faces
         best = faces[self._pose()]
-        if best >= FAR and blocked:  # behind doors whose keys are out of reach too (in a box, behind locks)
-            best = self._facing(cell)[self._pose()]
+        if best >= FAR and blocked != sealed:  # behind doors whose keys lie in a box or behind other locks
+            best = self._facing(cell, sealed)[self._pose()]
         return NEVER if best >= FAR else best
 
     def _pose(self) -> int:
