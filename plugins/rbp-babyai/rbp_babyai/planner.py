@@ -211,8 +211,7 @@ class LevelModel:
         u = self.u
         width, height, walls = u.grid.width, u.grid.height, self._walls
         shut = dict(zip(cells, locked, strict=True))
-        keys = [(k.color, self._cell(k) or self._cell(self.container.get(id(k), k))) for k in self.objects]
-        keys = [(c, at) for (c, at), k in zip(keys, self.objects, strict=True) if k.type == "key" and at]
+        keys = [(k.color, at) for k in self.objects if k.type == "key" and (at := self._where(k)) is not None]
         start = int(u.agent_pos[0]) + width * int(u.agent_pos[1])
         while shut:
             seen, todo = {start}, [start]
@@ -264,6 +263,15 @@ class LevelModel:
     def _pose(self) -> int:
         u = self.u
         return 4 * (int(u.agent_pos[0]) + u.grid.width * int(u.agent_pos[1])) + int(u.agent_dir)
+
+    def _where(self, o: Any) -> tuple[int, int] | None:
+        """The cell of ``o`` on the grid, let out of its box, or of the box it is still in; None: carried."""
+        cell = self._cell(o)
+        box = self.container.get(id(o)) if cell is None else None
+        if box is None or box.cur_pos is None or box.cur_pos[0] < 0:
+            return cell
+        at = (int(box.cur_pos[0]), int(box.cur_pos[1]))
+        return at if self.u.grid.get(*at) in (box, o) else None
 
     def _cell(self, o: Any) -> tuple[int, int] | None:
         pos, grid = o.cur_pos, self.u.grid
