@@ -358,8 +358,8 @@ class _Run:
     ) -> tuple[tuple[int, ...], tuple[tuple[int, ...], ...], bool, bool] | bool:
         """One search from the model's current state with rule states ``q0``: (actions, rule states,
         whether the goal is done, complete) at the first target, else whether the search was complete.
-        ``stage`` (a progressive stage's summed distance): the target is any state closer than it, and
-        states farther from acceptance are cut."""
+        ``stage`` (a progressive stage's measure, :meth:`_Automata.distance`): the target is any state of
+        lower measure, and states of higher measure are cut (LIMP's forbidden regions)."""
         model, autos = self.model, self.autos
         estimate = getattr(model, "estimate", None) if strategy != "bfs" else None
         root = model.snapshot()
@@ -430,6 +430,7 @@ class _Run:
         """Stage by stage towards acceptance, committing to each stage's plan; ``astar`` from the start
         when a stage finds no way closer."""
         model, n = self.model, self.n_goal
+        root = model.snapshot()
         self.closest = (self.autos.distance(q0), q0)
         if not self.has_ends and self.autos.accepting(q0, slice(0, n)):
             return Search(Plan((), (), 0), 0, True)
@@ -446,11 +447,8 @@ class _Run:
             q, actions, trail = tail[-1], actions + more, trail + tail
             if done:
                 return Search(Plan(actions, tuple(t[:n] for t in trail), self.expanded), self.expanded, True)
-        model.restore(self._root_snapshot)
+        model.restore(root)
         return self.full(q0, "astar", weight)
-
-    def __post_init__(self) -> None:
-        self._root_snapshot = self.model.snapshot()
 
 
 # ------------------------------------------------------------------------------------------ episodes
