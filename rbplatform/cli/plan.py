@@ -48,7 +48,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--episodes", type=_positive, default=10, metavar="N", help="episodes (default 10)")
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="the first seed (default 0)")
     parser.add_argument(
-        "--max-nodes", type=_positive, default=50_000, metavar="M", help="product states per search"
+        "--max-nodes",
+        type=_positive,
+        default=50_000,
+        metavar="M",
+        help="product states a search may expand (default 50000); past it the episode is undecided",
     )
     parser.add_argument(
         "--strategy",
@@ -62,7 +66,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=2.0,
         metavar="W",
         help="best-first searches order by g + W * h (default 2: much faster than 1 on big levels, plans a "
-        "little longer; 1 with --strategy astar gives shortest plans)",
+        "little longer; 1 with --strategy astar: shortest plans when the estimates are lower bounds)",
     )
     parser.add_argument("--json", action="store_true", help="one JSON object per episode, then the summary")
 
