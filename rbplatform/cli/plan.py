@@ -3,6 +3,7 @@
     rbp plan --env BabyAI-GoToRedBall-v0 --episodes 20 --seed 0                  # the level's own mission
     rbp plan --env BabyAI-GoToRedBall-v0 --sentence "go to a box and then open it" --episodes 5 --json
     rbp plan --env BabyAI-PickupLoc-v0 --formula "F carrying_object" --bolt "never go to a box"
+    rbp plan --env BabyAI-GoTo-v0 --translator nlp --sentence "go to the ball left of the box" --gif gifs/
 
 The environment plugin supplies the world model through its optional ``planning_episode`` hook
 (:mod:`rbplatform.planning`); without ``--sentence``/``--formula`` the goal is the level's own mission, and
@@ -19,6 +20,7 @@ import argparse
 import json
 import statistics
 from functools import cache
+from pathlib import Path
 from typing import Any
 
 from rbplatform import plugins
@@ -69,6 +71,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "little longer; 1 with --strategy astar: shortest plans when the estimates are lower bounds)",
     )
     parser.add_argument("--json", action="store_true", help="one JSON object per episode, then the summary")
+    parser.add_argument(
+        "--gif", metavar="DIR", help="film the executed plans of the first --gif-episodes episodes into DIR"
+    )
+    parser.add_argument("--gif-episodes", type=_positive, default=3, metavar="N", help="(default 3)")
 
 
 def _positive(value: str) -> int:
@@ -80,8 +86,9 @@ def _positive(value: str) -> int:
 def run(args: argparse.Namespace) -> int:
     planner = Planner.of(args.env_plugin, args)
     rows = []
-    for seed in range(args.seed, args.seed + args.episodes):
-        row = planner.episode(args.env, seed)
+    for k, seed in enumerate(range(args.seed, args.seed + args.episodes)):
+        gif = Path(args.gif) / f"{args.env}-seed{seed}.gif" if args.gif and k < args.gif_episodes else None
+        row = planner.episode(args.env, seed, gif=gif)
         rows.append(row)
         print(json.dumps(row) if args.json else _row_text(row), flush=True)
     summary = summarise(rows)
@@ -99,6 +106,7 @@ class Planner:
         self.hook, self.goal, self.bolts, self.describe = hook, goal, bolts, describe
         self.max_nodes, self.strategy = options["max_nodes"], options["strategy"]
         self.weight = options.get("weight", 2.0)
+        self.title: str | None = options.get("title")
 
     @classmethod
     def of(cls, env_plugin: str | None, args: argparse.Namespace) -> Planner:
@@ -117,6 +125,7 @@ class Planner:
             translator = translator_from(args)
             translated = {t: str(translator.translate(t, vocabulary).formula) for t in texts}
         goal = [translated[args.sentence]] if args.sentence else ([args.formula] if args.formula else [])
+        title = args.sentence or args.formula
         bolts = [translated[t] for t in args.bolt] + list(args.bolt_formula)
         for formula in goal + bolts:
             dfa = compile_dfa(formula)  # a bad formula is one error line, before any episode
@@ -124,10 +133,10 @@ class Planner:
                 vocabulary.check(list(dfa.atoms))
         describe = vocabulary.describe if vocabulary is not None else render.plain_words
         options = {"max_nodes": args.max_nodes, "strategy": args.strategy, "weight": args.weight}
-        return cls(hook, goal, bolts, describe, options)
+        return cls(hook, goal, bolts, describe, options | {"title": title})
 
-    def episode(self, env_id: str, seed: int) -> dict[str, Any]:
-        """Plan, execute and check one episode: its row."""
+    def episode(self, env_id: str, seed: int, gif: Path | None = None) -> dict[str, Any]:
+        """Plan, execute and check one episode: its row; with ``gif``, the executed plan filmed there."""
         from rbplatform.planning import follow, stuck_report
 
         atoms = sorted({a for f in self.goal + self.bolts for a in _dfa(f).atoms})
@@ -142,6 +151,12 @@ class Planner:
         )
         row: dict[str, Any] = {"seed": seed, "mission": episode.mission_text, "goal": goal_formulas}
         row.update(done.as_dict())
+        if gif is not None:
+            from rbplatform.train.recording import film_plan, save_gif
+
+            title = self.title or f"mission: {episode.mission_text}"
+            frames = film_plan(self.hook(env_id, seed=seed, atoms=atoms), done.actions, goal, title)
+            row["gif"] = str(save_gif(frames, gif))
         if done.unresolved:
             row["explanation"] = f"unsatisfiable in this level: nothing here is {', '.join(done.unresolved)}"
         elif done.status != "done":

@@ -6,6 +6,7 @@ environment without it is evaluated as usual and records nothing (:class:`Record
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -70,3 +71,32 @@ def save_gif(frames: list[np.ndarray], path: str | Path, fps: int = 4) -> Path |
     path.parent.mkdir(parents=True, exist_ok=True)
     imageio.mimsave(path, frames, duration=1000 / fps, loop=0)
     return path
+
+
+def film_plan(episode: Any, actions: Sequence[int], automata: Sequence[Any], title: str) -> list[np.ndarray]:
+    """``actions`` replayed on a fresh planning ``episode`` (:mod:`rbplatform.planning`; it draws itself
+    with an optional ``frame()`` hook), each frame captioned with ``title`` and the automata's states after
+    that step, the way evaluation GIFs show them."""
+    frame = getattr(episode, "frame", None)
+    if frame is None:
+        raise RbpError("cannot record a GIF: this environment's planning episodes have no frame() hook")
+    columns = [[episode.atoms.index(a) for a in dfa.atoms] for dfa in automata]
+    states = [dfa.initial for dfa in automata]
+
+    def caption(step: int) -> str:
+        done = all(q in dfa.accepting for q, dfa in zip(states, automata, strict=True))
+        return f"{title}\nstep {step}: automaton state {states}" + (" (accepting)" if done else "")
+
+    first = frame()
+    title = title if len(title) <= first.shape[1] // 6 else title[: first.shape[1] // 6 - 1] + "…"
+    frames = [captioned(first, caption(0))]
+    for t, action in enumerate(actions, 1):
+        out = episode.step(action)
+        states = [
+            dfa.next_state(q, {a for a, i in zip(dfa.atoms, cols, strict=True) if out.fluents[i]})
+            for dfa, q, cols in zip(automata, states, columns, strict=True)
+        ]
+        frames.append(captioned(frame(), caption(t)))
+        if out.terminated or out.truncated:
+            break
+    return frames

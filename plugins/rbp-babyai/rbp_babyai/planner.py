@@ -45,6 +45,7 @@ from rbplatform.errors import RbpError
 from rbplatform.logic import compile_dfa
 from rbplatform.planning import STRATEGIES, Outcome, follow
 
+FRAME_WIDTH = 384  # about this many pixels across in the GIFs of planned episodes (12 to 32 a cell)
 N_ACTIONS = 6  # left, right, forward, pickup, drop, toggle (done changes nothing)
 FAR = 1 << 30  # the distance to a cell that cannot be reached
 NEVER = math.inf  # the estimate of an atom that can never hold again (no matching object left)
@@ -431,6 +432,13 @@ class BabyAIEpisode:
             for action in self._taken:
                 self._model.step(action)
         return self._model
+
+    def frame(self) -> np.ndarray:
+        """The whole level as the planner sees it, drawn from above (``rbp plan --gif``)."""
+        width = self.level.unwrapped.grid.width
+        return self.level.unwrapped.get_frame(
+            highlight=False, tile_size=max(12, min(32, FRAME_WIDTH // width))
+        )
 
     def step(self, action: int) -> Outcome:
         _, reward, terminated, truncated, _ = self.level.step(action)

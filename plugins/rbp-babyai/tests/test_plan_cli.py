@@ -86,3 +86,20 @@ def test_execution_that_leaves_the_plan_is_replanned_from_where_it_is():
     goal = compile_dfa("F at_box & F at_red_ball")  # two automaton moves, the second after the slip
     done = follow(episode, [goal], ends=compile_dfa(episode.mission), strategy="astar")
     assert done.replans >= 1 and done.success and done.satisfied, done
+
+
+def test_gifs_film_the_executed_plans_with_the_automaton_state(capsys, tmp_path):
+    import imageio.v2 as imageio
+
+    code, rows, _ = plan_json(
+        capsys, "--env", "BabyAI-GoToRedBall-v0", "--formula", "F(at_box & X opened_box)", "--seed", "1",
+        "--episodes", "2", "--gif", str(tmp_path), "--gif-episodes", "1",
+    )  # fmt: skip
+    assert code == 0
+    first, second = rows[:-1]
+    assert "gif" not in second and first["gif"] == str(tmp_path / "BabyAI-GoToRedBall-v0-seed1.gif")
+    frames = imageio.mimread(first["gif"])
+    assert len(frames) == first["length"] + 1  # the start, then one frame after each action
+    assert frames[0].shape[1] >= 256 and frames[0].shape[2] == 3
+    # the caption band differs between the first frame (state 0) and the last (accepting)
+    assert (frames[0][:34] != frames[-1][:34]).any()
