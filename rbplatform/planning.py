@@ -38,7 +38,7 @@ import itertools
 import math
 import time
 from collections import deque
-from collections.abc import Callable, Hashable, Iterable, Sequence
+from collections.abc import Callable, Hashable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -578,6 +578,16 @@ def follow(
         if result.replans > max_replans:
             result.status = "diverged"
             return result
+
+
+def replay(episode: Episode, actions: Sequence[int]) -> Iterator[Outcome]:
+    """``actions`` stepped on ``episode`` (a fresh one replays an executed plan), each step's outcome, until
+    the actions or the episode end."""
+    for action in actions:
+        out = episode.step(action)
+        yield out
+        if out.terminated or out.truncated:
+            return
 
 
 def episode_hook(env_plugin: str | None) -> tuple[str, Callable[..., Episode]]:

@@ -17,8 +17,10 @@ English with the automaton state where the search got stuck.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import statistics
+from collections.abc import Callable, Iterator
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -75,6 +77,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--gif", metavar="DIR", help="film the executed plans of the first --gif-episodes episodes into DIR"
     )
     parser.add_argument("--gif-episodes", type=_positive, default=3, metavar="N", help="(default 3)")
+    parser.add_argument(
+        "--record",
+        metavar="FILE.jsonl",
+        help="write each executed episode's fluent trace over the specification's atoms, labelled by whether "
+        "it was satisfied (a trace file for rbp learn-bolt)",
+    )
 
 
 def _positive(value: str) -> int:
@@ -86,11 +94,14 @@ def _positive(value: str) -> int:
 def run(args: argparse.Namespace) -> int:
     planner = Planner.of(args.env_plugin, args)
     rows = []
-    for k, seed in enumerate(range(args.seed, args.seed + args.episodes)):
-        gif = Path(args.gif) / f"{args.env}-seed{seed}.gif" if args.gif and k < args.gif_episodes else None
-        row = planner.episode(args.env, seed, gif=gif)
-        rows.append(row)
-        print(json.dumps(row) if args.json else _row_text(row), flush=True)
+    with _trace_file(args.record) as record:
+        for k, seed in enumerate(range(args.seed, args.seed + args.episodes)):
+            gif = (
+                Path(args.gif) / f"{args.env}-seed{seed}.gif" if args.gif and k < args.gif_episodes else None
+            )
+            row = planner.episode(args.env, seed, gif=gif, record=record)
+            rows.append(row)
+            print(json.dumps(row) if args.json else _row_text(row), flush=True)
     summary = summarise(rows)
     if args.json:
         print(json.dumps({"summary": summary}))
@@ -135,9 +146,13 @@ class Planner:
         options = {"max_nodes": args.max_nodes, "strategy": args.strategy, "weight": args.weight}
         return cls(hook, goal, bolts, describe, options | {"title": title})
 
-    def episode(self, env_id: str, seed: int, gif: Path | None = None) -> dict[str, Any]:
-        """Plan, execute and check one episode: its row; with ``gif``, the executed plan filmed there."""
-        from rbplatform.planning import follow, stuck_report
+    def episode(
+        self, env_id: str, seed: int, gif: Path | None = None, record: Callable[[str], None] | None = None
+    ) -> dict[str, Any]:
+        """Plan, execute and check one episode: its row; with ``gif``, the executed plan filmed there; with
+        ``record``, its fluent trace over the specification's atoms given to it as a trace-file line."""
+        from rbplatform.learning import trace_line
+        from rbplatform.planning import follow, replay, stuck_report
 
         atoms = sorted({a for f in self.goal + self.bolts for a in _dfa(f).atoms})
         episode = self.hook(env_id, seed=seed, atoms=atoms)
@@ -157,6 +172,15 @@ class Planner:
             title = self.title or f"mission: {episode.mission_text}"
             frames = film_plan(self.hook(env_id, seed=seed, atoms=atoms), done.actions, goal, title)
             row["gif"] = str(save_gif(frames, gif))
+        if record is not None and done.actions:
+            spec = sorted({a for g in goal for a in g.atoms})
+            fresh = self.hook(env_id, seed=seed, atoms=atoms)
+            columns = [fresh.atoms.index(a) for a in spec]
+            steps = [
+                {a for a, i in zip(spec, columns, strict=True) if out.fluents[i]}
+                for out in replay(fresh, done.actions)
+            ]
+            record(trace_line(steps, bool(done.satisfied)))
         if done.unresolved:
             row["explanation"] = f"unsatisfiable in this level: nothing here is {', '.join(done.unresolved)}"
         elif done.status != "done":
@@ -168,6 +192,21 @@ class Planner:
             else:
                 row["explanation"] = f"execution kept diverging from the plan; {why}"
         return row
+
+
+@contextlib.contextmanager
+def _trace_file(path: str | None) -> Iterator[Callable[[str], None] | None]:
+    """A writer of trace lines to ``path``, each flushed as it comes (None without a path)."""
+    if path is None:
+        yield None
+        return
+    try:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        out = open(path, "w", encoding="utf-8")  # noqa: SIM115 (closed below, after the episodes)
+    except OSError as exc:
+        raise RbpError(f"cannot write {path}: {exc.strerror or exc}") from None
+    with out:
+        yield lambda line: (out.write(line + "\n"), out.flush())
 
 
 @cache

@@ -77,6 +77,8 @@ def film_plan(episode: Any, actions: Sequence[int], automata: Sequence[Any], tit
     """``actions`` replayed on a fresh planning ``episode`` (:mod:`rbplatform.planning`; it draws itself
     with an optional ``frame()`` hook), each frame captioned with ``title`` and the automata's states after
     that step, the way evaluation GIFs show them."""
+    from rbplatform.planning import replay
+
     frame = getattr(episode, "frame", None)
     if frame is None:
         raise RbpError("cannot record a GIF: this environment's planning episodes have no frame() hook")
@@ -90,13 +92,10 @@ def film_plan(episode: Any, actions: Sequence[int], automata: Sequence[Any], tit
     first = frame()
     title = title if len(title) <= first.shape[1] // 6 else title[: first.shape[1] // 6 - 1] + "…"
     frames = [captioned(first, caption(0))]
-    for t, action in enumerate(actions, 1):
-        out = episode.step(action)
+    for t, out in enumerate(replay(episode, actions), 1):
         states = [
             dfa.next_state(q, {a for a, i in zip(dfa.atoms, cols, strict=True) if out.fluents[i]})
             for dfa, q, cols in zip(automata, states, columns, strict=True)
         ]
         frames.append(captioned(frame(), caption(t)))
-        if out.terminated or out.truncated:
-            break
     return frames

@@ -103,3 +103,20 @@ def test_gifs_film_the_executed_plans_with_the_automaton_state(capsys, tmp_path)
     assert frames[0].shape[1] >= 256 and frames[0].shape[2] == 3
     # the caption band differs between the first frame (state 0) and the last (accepting)
     assert (frames[0][:34] != frames[-1][:34]).any()
+
+
+def test_record_writes_the_executed_traces_for_learning_a_bolt(capsys, tmp_path):
+    from rbplatform.learning import read_traces
+
+    path = tmp_path / "expert" / "traces.jsonl"
+    code, rows, _ = plan_json(
+        capsys, "--env", "BabyAI-GoToRedBall-v0", "--formula", "F(at_box & X opened_box)", "--seed", "0",
+        "--episodes", "3", "--record", str(path),
+    )  # fmt: skip
+    assert code == 0
+    traces = read_traces(path)
+    dfa = compile_dfa("F(at_box & X opened_box)")
+    assert len(traces) == 3
+    for trace, row in zip(traces, rows[:-1], strict=True):
+        assert trace.label is row["satisfied"] is True and len(trace.steps) == row["length"]
+        assert dfa.accepts([set(s) for s in trace.steps]) and set().union(*trace.steps) <= set(dfa.atoms)
