@@ -316,9 +316,8 @@ class Segmenter:
         for k in parse.children(v.id):
             if k.id in preds:
                 continue
-            if k.deprel.startswith(
-                "spatial:"
-            ):  # "go between the two doors": where the agent is (rbp_nlp.spatial)
+            # "go between the two doors": where the agent is (rbp_nlp.spatial)
+            if k.deprel.startswith("spatial:"):
                 comparator = k.deprel.split(":", 1)[1]
                 landmark = self.noun_phrase(parse, k, preds, items)
                 if items and items[-1][1].preposition == comparator == "isbetween":

@@ -148,15 +148,12 @@ class Interpreter:
     def _resolve_landmarks(self, np: NounPhrase) -> None:
         """A relation's landmarks: pronouns resolved ("the ball to the left of it"); the landmarks are not
         mentions of their own (a later "it" means the phrase they describe, not them)."""
-        resolved = []
-        for comparator, landmarks in np.relations:
+        for _, landmarks in np.relations:
             for i, landmark in enumerate(landmarks):
                 if landmark.pronoun:
                     landmarks[i] = self._resolve(landmark)
                 else:
                     self._resolve_landmarks(landmark)
-            resolved.append((comparator, landmarks))
-        np.relations = resolved
 
     def _mention(self, np: NounPhrase) -> None:
         if (np.head or np.modifiers) and not np.pronoun and all(r is not np for r in self.referents):
