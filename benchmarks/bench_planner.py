@@ -206,15 +206,19 @@ def main() -> int:
     parser.add_argument("--strategy", default="progressive", choices=("bfs", "astar", "progressive"))
     parser.add_argument("--weight", type=float, default=2.0, help="as rbp plan's --weight")
     parser.add_argument("--json", help="write the per-level summaries here")
+    parser.add_argument(
+        "--translator", help="plan each mission as this translator reads its text (default: the gold formula)"
+    )
     args = parser.parse_args()
     _, hook = episode_hook("babyai")
-    planner = Planner(
-        hook,
-        [],
-        [],
-        render.plain_words,
-        {"max_nodes": args.max_nodes, "strategy": args.strategy, "weight": args.weight},
-    )
+    options = {"max_nodes": args.max_nodes, "strategy": args.strategy, "weight": args.weight}
+    if args.translator:
+        from rbp_babyai.vocabulary import VOCABULARY
+        from rbplatform import plugins
+
+        translator = plugins.build("translators", args.translator, {})
+        options["read_mission"] = lambda text: translator.translate(text, VOCABULARY)
+    planner = Planner(hook, [], [], render.plain_words, options)
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     results = []
     for level_id in level_ids(list(args.levels)):
@@ -233,7 +237,8 @@ def main() -> int:
     print(
         f"\nMachine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, load average "
         f"{load[0]:.1f} at the end; seeds {seeds.start}..{seeds.stop - 1}, --max-nodes {args.max_nodes}, "
-        f"--strategy {args.strategy}, --weight {args.weight:g}."
+        f"--strategy {args.strategy}, --weight {args.weight:g}; missions "
+        + (f"as the {args.translator} translator reads them." if args.translator else "as gold formulas.")
     )
     if args.json:
         with open(args.json, "w") as f:

@@ -21,13 +21,14 @@ import contextlib
 import json
 import statistics
 from collections.abc import Callable, Iterator
-from functools import cache
+from functools import cache, partial
 from pathlib import Path
 from typing import Any
 
 from rbplatform import plugins
 from rbplatform.cli.plugin_options import add_translator_arguments, translator_from
 from rbplatform.errors import RbpError
+from rbplatform.translate import TranslationError
 
 HELP = "plan a specification on seeded episodes of an environment, execute the plans and check them"
 
@@ -42,6 +43,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     goal = parser.add_mutually_exclusive_group()
     goal.add_argument("--sentence", help="the goal in English, read by --translator")
     goal.add_argument("--formula", help="the goal as an LTLf formula over the domain's fluents")
+    goal.add_argument(
+        "--translate-missions",
+        action="store_true",
+        help="the goal is each level's mission text read by --translator (not the env's own mission formula)",
+    )
     parser.add_argument(
         "--bolt", action="append", default=[], metavar="SENTENCE", help="a bolt to keep as well (repeatable)"
     )
@@ -118,6 +124,7 @@ class Planner:
         self.max_nodes, self.strategy = options["max_nodes"], options["strategy"]
         self.weight = options.get("weight", 2.0)
         self.title: str | None = options.get("title")
+        self.read_mission = options.get("read_mission")  # text -> Translation: plan the mission as translated
 
     @classmethod
     def of(cls, env_plugin: str | None, args: argparse.Namespace) -> Planner:
@@ -129,12 +136,14 @@ class Planner:
         vocabulary = plugins.load("fluents", fluents).vocabulary() if fluents else None
         texts = [args.sentence] if args.sentence else []
         texts += args.bolt
-        translated = {}
-        if texts:
+        translated, reader = {}, None
+        if texts or args.translate_missions:
             if vocabulary is None:
                 raise RbpError(f"the {name!r} env plugin names no fluents vocabulary to read sentences in")
             translator = translator_from(args)
             translated = {t: str(translator.translate(t, vocabulary).formula) for t in texts}
+            if args.translate_missions:
+                reader = partial(translator.translate, vocabulary=vocabulary)
         goal = [translated[args.sentence]] if args.sentence else ([args.formula] if args.formula else [])
         title = args.sentence or args.formula
         bolts = [translated[t] for t in args.bolt] + list(args.bolt_formula)
@@ -144,7 +153,7 @@ class Planner:
                 vocabulary.check(list(dfa.atoms))
         describe = vocabulary.describe if vocabulary is not None else render.plain_words
         options = {"max_nodes": args.max_nodes, "strategy": args.strategy, "weight": args.weight}
-        return cls(hook, goal, bolts, describe, options | {"title": title})
+        return cls(hook, goal, bolts, describe, options | {"title": title, "read_mission": reader})
 
     def episode(
         self, env_id: str, seed: int, gif: Path | None = None, record: Callable[[str], None] | None = None
@@ -158,7 +167,16 @@ class Planner:
         episode = self.hook(env_id, seed=seed, atoms=atoms)
         if not self.goal and episode.mission is None:
             raise RbpError(f"{env_id} has no mission formula: give the goal with --sentence or --formula")
-        goal_formulas = (self.goal or [episode.mission]) + self.bolts
+        mission = episode.mission
+        if not self.goal and self.read_mission is not None:
+            try:
+                mission = str(self.read_mission(episode.mission_text).formula)
+            except TranslationError as exc:
+                why = f"the translator cannot read the mission: {exc}"
+                return {"seed": seed, "mission": episode.mission_text, "goal": [], "status": "untranslated",
+                        "satisfied": False, "success": False, "length": 0, "plan_ms": 0.0, "expanded": 0,
+                        "replans": 0, "explanation": why}  # fmt: skip
+        goal_formulas = (self.goal or [mission]) + self.bolts
         ends = _dfa(episode.mission) if episode.mission is not None else None
         goal = [_dfa(f) for f in goal_formulas]
         done = follow(
@@ -228,6 +246,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "satisfied": sum(r["satisfied"] for r in rows),
         "unsatisfiable": sum(r["status"] == "unsatisfiable" for r in rows),
         "unknown": sum(r["status"] in ("unknown", "diverged") for r in rows),
+        "untranslated": sum(r["status"] == "untranslated" for r in rows),
         "replans": sum(r["replans"] for r in rows),
         "length_median": statistics.median(lengths) if lengths else None,
         "plan_ms_median": round(statistics.median(times), 3) if times else None,
@@ -253,6 +272,8 @@ def _summary_text(env_id: str, s: dict[str, Any]) -> str:
     return (
         f"{env_id}: {n} episodes; planned {s['planned']}, success (the environment's) {s['success']}/{n}, "
         f"specification satisfied {s['satisfied']}/{n}; unsatisfiable {s['unsatisfiable']}, undecided "
-        f"{s['unknown']}; replans {s['replans']}; plan length median {length}; planning time median "
+        f"{s['unknown']}"
+        + (f", untranslated {s['untranslated']}" if s["untranslated"] else "")
+        + f"; replans {s['replans']}; plan length median {length}; planning time median "
         f"{s['plan_ms_median']:.1f} ms, max {s['plan_ms_max']:.1f} ms"
     )

@@ -9,7 +9,7 @@ import pytest
 
 from rbp_babyai.planner import BabyAIEpisode
 from rbplatform.cli import main
-from rbplatform.logic import compile_dfa
+from rbplatform.logic import compile_dfa, equivalent, parse
 from rbplatform.planning import Outcome, follow
 
 
@@ -120,3 +120,23 @@ def test_record_writes_the_executed_traces_for_learning_a_bolt(capsys, tmp_path)
     for trace, row in zip(traces, rows[:-1], strict=True):
         assert trace.label is row["satisfied"] is True and len(trace.steps) == row["length"]
         assert dfa.accepts([set(s) for s in trace.steps]) and set().union(*trace.steps) <= set(dfa.atoms)
+
+
+def test_translated_missions_are_planned_and_a_mission_the_translator_cannot_read_is_said(capsys):
+    code, rows, _ = plan_json(
+        capsys, "--env", "BabyAI-SynthSeq-v0", "--translate-missions", "--translator", "cfg",
+        "--episodes", "2",
+    )  # fmt: skip
+    assert code == 0
+    for r in rows[:-1]:  # the translator's formula, not the env's own: the same language, so the same outcome
+        (goal,) = r["goal"]
+        assert equivalent(parse(goal), parse(_mission("BabyAI-SynthSeq-v0", r["seed"])))
+        assert r["status"] == "done" and r["success"] and r["satisfied"], r
+    code, rows, _ = plan_json(
+        capsys, "--env", "BabyAI-GoToLocal-v0", "--translate-missions", "--translator", "games",
+        "--episodes", "1",
+    )  # fmt: skip
+    (row,), summary = rows[:-1], rows[-1]["summary"]
+    assert code == 0 and row["status"] == "untranslated" and not row["satisfied"] and not row["success"]
+    assert row["explanation"].startswith("the translator cannot read the mission: expected a Breakout")
+    assert summary["untranslated"] == 1 and summary["planned"] == 0
