@@ -24,11 +24,11 @@ import numpy as np
 
 from rbp_babyai import observation
 from rbp_babyai.mission import tokenize
+from rbp_babyai.spatial import DIR_TO_VEC
 from rbplatform.errors import RbpError
 from rbplatform.fluents import FluentExtractor
 
 GRID_CHANGING = (3, 4, 5)  # pickup, drop, toggle: the actions that change the cell in front
-DIR_TO_VEC = ((1, 0), (0, 1), (-1, 0), (0, -1))
 _NO_OBS = {"image": None, "direction": 0, "mission": ""}
 
 

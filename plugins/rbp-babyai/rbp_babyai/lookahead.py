@@ -15,8 +15,9 @@ from typing import Any
 
 import numpy as np
 
+from rbp_babyai.spatial import DIR_TO_VEC
+
 NUM_ACTIONS = 7
-DIR_TO_VEC = ((1, 0), (0, 1), (-1, 0), (0, -1))
 LEFT, RIGHT, FORWARD, PICKUP, DROP, TOGGLE, DONE = range(NUM_ACTIONS)
 
 
